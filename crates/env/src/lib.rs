@@ -1,0 +1,1 @@
+//! The VLN-CE environment: reset, step, observations, the Policy trait and rollouts.

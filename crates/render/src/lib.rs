@@ -1,0 +1,1 @@
+//! CPU ray casting over a BVH: RGB, depth and semantic sensors in Habitat's conventions.

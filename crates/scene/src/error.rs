@@ -1,0 +1,35 @@
+use std::path::PathBuf;
+
+/// Why a scene could not be read or written. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read or write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+    #[error(
+        "{path}: unsupported scene format; expected a house directory (with house.json), \
+         house.json, or a mesh file ending in .glb, .gltf, .obj or .ply"
+    )]
+    UnsupportedFormat { path: PathBuf },
+}
+
+impl SceneError {
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> SceneError {
+        SceneError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}

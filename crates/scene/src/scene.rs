@@ -1,0 +1,84 @@
+//! A scene as every later stage sees it: a labelled mesh, and the house layout when the scene
+//! is a procedural house.
+
+use crate::{House, Mesh, SceneError};
+use std::path::{Path, PathBuf};
+
+/// The file inside a house directory that holds the layout.
+pub const HOUSE_FILE: &str = "house.json";
+
+/// A labelled mesh, with its house layout when it was generated here.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Where it came from (a house directory or a mesh file), for messages.
+    pub source: PathBuf,
+    pub mesh: Mesh,
+    pub house: Option<House>,
+}
+
+impl Scene {
+    /// A scene made from a generated house.
+    pub fn from_house(house: House, source: impl Into<PathBuf>) -> Scene {
+        Scene {
+            source: source.into(),
+            mesh: house.mesh(),
+            house: Some(house),
+        }
+    }
+
+    /// Reads a house directory, a `house.json`, or a mesh file (`.glb`, `.gltf`, `.obj`, `.ply`).
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        if path.is_dir() {
+            return Scene::load_house(&path.join(HOUSE_FILE), path);
+        }
+        if !path.exists() {
+            return Err(SceneError::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or directory"),
+            ));
+        }
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("json") => Scene::load_house(path, path),
+            Some("glb") | Some("gltf") | Some("obj") | Some("ply") => Ok(Scene {
+                source: path.to_path_buf(),
+                mesh: crate::io::import(path)?,
+                house: None,
+            }),
+            _ => Err(SceneError::UnsupportedFormat {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+
+    fn load_house(file: &Path, source: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(file).map_err(|e| SceneError::io(file, e))?;
+        let house: House = serde_json::from_str(&text)
+            .map_err(|e| SceneError::invalid(file, format!("not a valid house file: {e}")))?;
+        Ok(Scene::from_house(house, source))
+    }
+}
+
+/// Writes a house into `dir` (created if needed) as `house.json`, atomically: the file is
+/// written beside its final name and renamed over it, so a killed process leaves either the old
+/// file or the new one.
+pub fn save_house(house: &House, dir: &Path) -> Result<PathBuf, SceneError> {
+    std::fs::create_dir_all(dir).map_err(|e| SceneError::io(dir, e))?;
+    let path = dir.join(HOUSE_FILE);
+    let text = serde_json::to_string(house)
+        .map_err(|e| SceneError::invalid(&path, format!("cannot serialise house: {e}")))?;
+    write_atomic(&path, text.as_bytes())?;
+    Ok(path)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(|e| SceneError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| SceneError::io(path, e))
+}
