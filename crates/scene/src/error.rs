@@ -11,6 +11,13 @@ pub enum SceneError {
     },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
+    /// An OBJ file or a PLY header that does not parse, at a 1-based line.
+    #[error("{path}:{line}: {message}")]
+    Syntax {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
     #[error(
         "{path}: unsupported scene format; expected a house directory (with house.json), \
          house.json, or a mesh file ending in .glb, .gltf, .obj or .ply"
@@ -29,6 +36,14 @@ impl SceneError {
     pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> SceneError {
         SceneError::Invalid {
             path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    pub fn syntax(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> SceneError {
+        SceneError::Syntax {
+            path: path.into(),
+            line,
             message: message.into(),
         }
     }
