@@ -1,0 +1,133 @@
+//! The raw command line, as clap parses it.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// SASRA for Vision-and-Language Navigation in Continuous Environments.
+///
+/// One program for the VLN-CE research loop: procedural houses with RGB, depth and semantic
+/// sensors, navigation and the shortest-path expert. Coordinates are Habitat's: y up, the
+/// agent looks along -z at identity rotation, rotations are [x, y, z, w] quaternions,
+/// positions are on the floor (the camera is 1.25 m above).
+#[derive(Debug, Parser)]
+#[command(name = "sasra", version, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The quick start: generate a house, walk the expert to a goal, render what the agent
+    /// sees at every step and write the pictures.
+    Demo(DemoArgs),
+    /// Generate or export scenes.
+    #[command(subcommand)]
+    Scene(SceneCommand),
+    /// Render RGB, depth and semantic images at one pose.
+    Render(RenderArgs),
+    /// Draw a scene top-down: navigable space, rooms, objects, doors.
+    Map(MapArgs),
+    /// Measure the renderer, the geodesic queries or the expert; prints one JSON line.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Seed of the house and of the start and goal.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Directory for the house, the frames and the map.
+    #[arg(long, default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Image side in pixels (RGB, depth and semantic alike).
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SceneCommand {
+    /// Generate a procedural house: <out>/house.json (the layout) and <out>/house.glb.
+    Gen {
+        /// Same seed, same house, byte for byte.
+        #[arg(long)]
+        seed: u64,
+        /// Directory to write the house into (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write a scene as a mesh (.glb, .gltf, .obj or .ply) with the class of every face kept.
+    Export {
+        /// A house directory, house.json, or a mesh file.
+        scene: PathBuf,
+        /// The output file; its extension picks the format.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A house directory, house.json, or a mesh file (.glb, .gltf, .obj, .ply).
+    pub scene: PathBuf,
+    /// The agent's floor position x,y,z in metres (the camera is 1.25 m above it).
+    #[arg(long, allow_hyphen_values = true)]
+    pub position: String,
+    /// The agent's rotation as a quaternion x,y,z,w (Habitat's order).
+    #[arg(long, allow_hyphen_values = true, default_value = "0,0,0,1")]
+    pub rotation: String,
+    /// Directory for rgb.png, depth.png, semantic.png and semantic_color.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Render even if the position is not on the navigable space.
+    #[arg(long)]
+    pub anywhere: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// A house directory, house.json, or a mesh file.
+    pub scene: PathBuf,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Pixels per metre.
+    #[arg(long, default_value_t = 40)]
+    pub scale: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchTarget {
+    /// Frames per second of RGB + depth + semantic (or --depth-only).
+    Render,
+    /// Geodesic distance-to-goal queries per second once the goal's field exists.
+    Nav,
+    /// Expert (greedy geodesic follower) actions per second.
+    Expert,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// What to measure.
+    pub target: BenchTarget,
+    /// A house directory, house.json, or a mesh file.
+    pub scene: PathBuf,
+    /// Seconds to measure for (at least).
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Image side in pixels (render only).
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Render depth alone (render only).
+    #[arg(long)]
+    pub depth_only: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seed for the sampled poses, starts and goals.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}

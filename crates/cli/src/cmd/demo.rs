@@ -1,0 +1,154 @@
+//! The quick start: a house, an expert walk to a goal, and the pictures of what it saw.
+
+use crate::args::DemoArgs;
+use crate::picture::{class_image, depth_image, Image, TopDown};
+use anyhow::{bail, Context, Result};
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use sasra_env::{rollout, EnvConfig, EpisodeSpec, ExpertPolicy, World};
+use sasra_render::{write_rgb_png, CameraSpec, Outputs};
+use sasra_scene::gen::{generate, GenConfig};
+use sasra_scene::{Pose, Rng, Scene};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Start-goal geodesic distances the demo accepts (m), as R2R-CE's paths run.
+const DISTANCE_RANGE_M: (f32, f32) = (5.0, 20.0);
+const TRIES: usize = 500;
+
+pub fn run(a: &DemoArgs) -> Result<()> {
+    if a.size == 0 || a.size > 2048 {
+        bail!("--size {}: expected 1 to 2048 pixels", a.size);
+    }
+    let house_dir = a.out.join("house");
+    let house = generate(a.seed, &GenConfig::default());
+    sasra_scene::save_house(&house, &house_dir)?;
+    let cfg = EnvConfig {
+        rgb_size_px: a.size,
+        depth_size_px: a.size,
+        ..EnvConfig::default()
+    };
+    let world = Arc::new(
+        World::build(Scene::from_house(house, &house_dir), &cfg)
+            .context("cannot build the navigable space of the generated house")?,
+    );
+    let episode = sample_episode(&world, a.seed)?;
+    let mut env = sasra_env::Env::new(Arc::clone(&world), cfg.clone());
+    let record = rollout(&mut env, &mut ExpertPolicy, &episode)?;
+    let frames_dir = a.out.join("frames");
+    std::fs::create_dir_all(&frames_dir)
+        .with_context(|| format!("cannot create {}", frames_dir.display()))?;
+    write_frames(&world, &record.poses, a.size, cfg.max_depth_m, &frames_dir)?;
+    let map_path = a.out.join("map.png");
+    write_map(&world, &record.poses, &episode, &map_path)?;
+
+    let end = record
+        .distance_to_goal_m
+        .last()
+        .copied()
+        .unwrap_or(f32::INFINITY);
+    println!(
+        "house {} ({} rooms, {} triangles): expert walked {:.2} m geodesic in {} actions, \
+         stopped {:.2} m from the goal",
+        a.seed,
+        world.scene.house.as_ref().map_or(0, |h| h.rooms.len()),
+        world.scene.mesh.len(),
+        record.distance_to_goal_m[0],
+        record.actions.len(),
+        end
+    );
+    println!("house:  {}", house_dir.display());
+    println!(
+        "frames: {}/NNN.png  (RGB | depth | semantic, one per step)",
+        frames_dir.display()
+    );
+    println!(
+        "map:    {}  (blue start, red goal, green path)",
+        map_path.display()
+    );
+    Ok(())
+}
+
+/// A start and goal on the main island, `DISTANCE_RANGE_M` apart by geodesic distance.
+fn sample_episode(world: &World, seed: u64) -> Result<EpisodeSpec> {
+    let mut rng = Rng::derive(seed, 0xde70);
+    let (lo, hi) = DISTANCE_RANGE_M;
+    let mut best: Option<(f32, Vec3, Vec3)> = None;
+    for _ in 0..TRIES {
+        let start = world.grid.sample_navigable(&mut rng);
+        let goal = world.grid.sample_navigable(&mut rng);
+        let d = world.geodesic.geodesic_distance(start, goal);
+        if !d.is_finite() {
+            continue;
+        }
+        if (lo..=hi).contains(&d) {
+            best = Some((d, start, goal));
+            break;
+        }
+        if best.is_none_or(|(bd, _, _)| d > bd) {
+            best = Some((d, start, goal));
+        }
+    }
+    let (_, start, goal) = best.context("the house has no two connected navigable points")?;
+    let yaw = rng.range_f32(-std::f32::consts::PI, std::f32::consts::PI);
+    Ok(EpisodeSpec {
+        episode_id: 0,
+        scene_id: "house".into(),
+        start: Pose::from_yaw(start, yaw),
+        goal,
+        instruction_tokens: Vec::new(),
+        instruction_text: String::new(),
+    })
+}
+
+fn write_frames(
+    world: &World,
+    poses: &[Pose],
+    size: u32,
+    max_depth_m: f32,
+    dir: &Path,
+) -> Result<()> {
+    let spec = CameraSpec {
+        max_depth_m,
+        ..CameraSpec::square(size)
+    };
+    let bar = ProgressBar::new(poses.len() as u64).with_style(
+        ProgressStyle::with_template("rendering {bar:30} {pos}/{len} frames")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    poses.par_iter().enumerate().try_for_each(|(i, pose)| {
+        let f = world.renderer.render(pose, &spec, Outputs::ALL);
+        let rgb = Image {
+            width: f.width,
+            height: f.height,
+            rgb: f.rgb.clone(),
+        };
+        let strip = Image::hstack(
+            &[
+                rgb,
+                depth_image(f.width, f.height, &f.depth_m, max_depth_m),
+                class_image(f.width, f.height, &f.class),
+            ],
+            4,
+        );
+        let path = dir.join(format!("{i:03}.png"));
+        bar.inc(1);
+        write_rgb_png(&path, strip.width, strip.height, &strip.rgb)
+    })?;
+    bar.finish_and_clear();
+    Ok(())
+}
+
+fn write_map(world: &World, poses: &[Pose], ep: &EpisodeSpec, path: &Path) -> Result<()> {
+    let mut map = TopDown::new(&world.renderer, &world.grid, 40);
+    if let Some(route) = world.geodesic.shortest_path(ep.start.position, ep.goal) {
+        map.path(&route, 2.0, [250, 200, 60]);
+    }
+    let walked: Vec<Vec3> = poses.iter().map(|p| p.position).collect();
+    map.path(&walked, 3.0, [30, 160, 60]);
+    map.marker(ep.start.position, 6.0, [40, 80, 230]);
+    map.marker(ep.goal, 6.0, [220, 40, 40]);
+    write_rgb_png(path, map.image.width, map.image.height, &map.image.rgb)?;
+    Ok(())
+}

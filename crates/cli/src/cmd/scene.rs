@@ -1,0 +1,35 @@
+use crate::args::SceneCommand;
+use anyhow::{Context, Result};
+use sasra_scene::gen::{generate, GenConfig};
+use std::path::Path;
+
+pub fn run(cmd: SceneCommand) -> Result<()> {
+    match cmd {
+        SceneCommand::Gen { seed, out } => gen(seed, &out),
+        SceneCommand::Export { scene, out } => export(&scene, &out),
+    }
+}
+
+fn gen(seed: u64, out: &Path) -> Result<()> {
+    let house = generate(seed, &GenConfig::default());
+    let json = sasra_scene::save_house(&house, out)?;
+    let glb = out.join("house.glb");
+    sasra_scene::io::export(&house.mesh(), &glb)?;
+    println!(
+        "house {seed}: {} rooms, {} objects, {} triangles",
+        house.rooms.len(),
+        house.objects.len(),
+        house.mesh().len()
+    );
+    println!("wrote {}", json.display());
+    println!("wrote {}", glb.display());
+    Ok(())
+}
+
+fn export(scene: &Path, out: &Path) -> Result<()> {
+    let scene = super::load_scene(scene)?;
+    sasra_scene::io::export(&scene.mesh, out)
+        .with_context(|| format!("cannot export to {}", out.display()))?;
+    println!("wrote {} ({} triangles)", out.display(), scene.mesh.len());
+    Ok(())
+}

@@ -1,0 +1,203 @@
+//! The real binary on tiny inputs, as a user runs it.
+
+mod common;
+
+use common::{read_png_u16, read_png_u8, sasra, sasra_fails, temp_dir};
+
+#[test]
+fn scene_gen_is_deterministic_and_exports_every_format() {
+    let dir = temp_dir("scene_gen");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    sasra(&["scene", "gen", "--seed", "5", "--out", a.to_str().unwrap()]);
+    sasra(&["scene", "gen", "--seed", "5", "--out", b.to_str().unwrap()]);
+    for f in ["house.json", "house.glb"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between two runs with one seed"
+        );
+    }
+    for ext in ["glb", "gltf", "obj", "ply"] {
+        let out = dir.join(format!("house.{ext}"));
+        let said = sasra(&[
+            "scene",
+            "export",
+            a.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(said.contains("triangles"), "{said}");
+        // The exported mesh is itself a scene the tools accept.
+        let map = dir.join(format!("map_{ext}.png"));
+        sasra(&["map", out.to_str().unwrap(), "--out", map.to_str().unwrap()]);
+        assert!(map.exists());
+    }
+}
+
+#[test]
+fn render_writes_the_four_images() {
+    let dir = temp_dir("render_four");
+    let house = dir.join("house");
+    sasra(&[
+        "scene",
+        "gen",
+        "--seed",
+        "3",
+        "--out",
+        house.to_str().unwrap(),
+    ]);
+    let out = dir.join("frame");
+    // Any navigable point: the demo's map is not needed, ask the nav grid through --anywhere
+    // being absent and a point the error suggests.
+    let err = sasra_fails(&[
+        "render",
+        house.to_str().unwrap(),
+        "--position",
+        "-100,0,-100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("not on the navigable space"), "{err}");
+    let nearest = err
+        .split("nearest navigable point is ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .expect("the error names the nearest navigable point")
+        .trim_end_matches(';');
+    sasra(&[
+        "render",
+        house.to_str().unwrap(),
+        "--position",
+        nearest,
+        "--rotation",
+        "0,0.3826834,0,0.9238795",
+        "--size",
+        "32",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let depth = read_png_u16(&out.join("depth.png"));
+    let class = read_png_u8(&out.join("semantic.png"));
+    assert_eq!((depth.len(), class.len()), (32 * 32, 32 * 32));
+    assert!(
+        depth.iter().all(|d| *d <= 10_000),
+        "depth is clipped to 10 m"
+    );
+    assert!(depth.iter().any(|d| *d > 0), "something is in view");
+    assert!(class.iter().all(|c| *c <= 40));
+    assert!(out.join("rgb.png").exists() && out.join("semantic_color.png").exists());
+}
+
+#[test]
+fn bad_input_is_a_clear_error_not_a_panic() {
+    let dir = temp_dir("bad_input");
+    let house = dir.join("house");
+    sasra(&[
+        "scene",
+        "gen",
+        "--seed",
+        "1",
+        "--out",
+        house.to_str().unwrap(),
+    ]);
+    let h = house.to_str().unwrap();
+    let out = dir.join("o");
+    let o = out.to_str().unwrap();
+
+    let missing = dir.join("missing.glb");
+    let err = sasra_fails(&[
+        "render",
+        missing.to_str().unwrap(),
+        "--position",
+        "0,0,0",
+        "--out",
+        o,
+    ]);
+    assert!(err.contains("missing.glb"), "{err}");
+
+    let corrupt = dir.join("corrupt.glb");
+    std::fs::write(&corrupt, b"glTF\x02\x00\x00\x00garbage").unwrap();
+    let err = sasra_fails(&["map", corrupt.to_str().unwrap(), "--out", o]);
+    assert!(err.contains("corrupt.glb"), "{err}");
+
+    let err = sasra_fails(&[
+        "render",
+        h,
+        "--position",
+        "0,0,0",
+        "--rotation",
+        "0,0,0,0",
+        "--out",
+        o,
+    ]);
+    assert!(err.contains("zero norm"), "{err}");
+
+    let err = sasra_fails(&["render", h, "--position", "0,0", "--out", o]);
+    assert!(err.contains("expected 3"), "{err}");
+
+    let err = sasra_fails(&["render", h, "--position", "0,0,0", "--out", o, "--colour"]);
+    assert!(err.contains("--colour"), "{err}");
+
+    let not_a_scene = dir.join("notes.txt");
+    std::fs::write(&not_a_scene, "hello").unwrap();
+    let err = sasra_fails(&["map", not_a_scene.to_str().unwrap(), "--out", o]);
+    assert!(err.contains("unsupported scene format"), "{err}");
+
+    let bad_json = dir.join("bad");
+    std::fs::create_dir_all(&bad_json).unwrap();
+    std::fs::write(bad_json.join("house.json"), "{\"seed\": 1}").unwrap();
+    let err = sasra_fails(&["map", bad_json.to_str().unwrap(), "--out", o]);
+    assert!(err.contains("house.json"), "{err}");
+}
+
+#[test]
+fn bench_prints_one_json_line_each() {
+    let dir = temp_dir("bench");
+    let house = dir.join("house");
+    sasra(&[
+        "scene",
+        "gen",
+        "--seed",
+        "2",
+        "--out",
+        house.to_str().unwrap(),
+    ]);
+    for (target, key) in [
+        ("render", "frames_per_s"),
+        ("nav", "queries_per_s"),
+        ("expert", "actions_per_s"),
+    ] {
+        let out = sasra(&[
+            "bench",
+            target,
+            house.to_str().unwrap(),
+            "--seconds",
+            "0",
+            "--size",
+            "16",
+        ]);
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 1, "{out}");
+        let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+        assert!(v[key].as_f64().unwrap() > 0.0, "{out}");
+    }
+}
+
+#[test]
+fn demo_writes_frames_and_a_map() {
+    let dir = temp_dir("demo");
+    let out = dir.join("demo");
+    let said = sasra(&[
+        "demo",
+        "--seed",
+        "4",
+        "--size",
+        "24",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(said.contains("map.png"), "{said}");
+    assert!(out.join("map.png").exists());
+    assert!(out.join("frames").join("000.png").exists());
+    assert!(out.join("house").join("house.json").exists());
+}

@@ -1,0 +1,68 @@
+//! Running the real binary and reading what it wrote.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A fresh directory for one test.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sasra-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `sasra` with `args`, expects success, returns stdout.
+pub fn sasra(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "sasra {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Runs `sasra` with `args`, expects failure, returns stderr.
+pub fn sasra_fails(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "sasra {args:?} should have failed");
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        !stderr.contains("panicked"),
+        "sasra {args:?} panicked:\n{stderr}"
+    );
+    stderr
+}
+
+fn decode(path: &Path) -> (png::OutputInfo, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info, buf)
+}
+
+/// A 16-bit grayscale PNG's values.
+pub fn read_png_u16(path: &Path) -> Vec<u16> {
+    let (info, buf) = decode(path);
+    assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
+    buf.chunks(2)
+        .map(|b| u16::from_be_bytes([b[0], b[1]]))
+        .collect()
+}
+
+/// An 8-bit grayscale PNG's values.
+pub fn read_png_u8(path: &Path) -> Vec<u8> {
+    let (info, buf) = decode(path);
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    buf
+}
