@@ -2,6 +2,15 @@
 //! form here, validated into typed options by each command, and every error is printed once
 //! with its chain.
 
+/// `println!` that does not panic when stdout is closed (`sasra ... | head`): a status line
+/// nobody reads is not an error.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod args;
 mod cmd;
 mod picture;

@@ -3,7 +3,7 @@ use std::path::PathBuf;
 /// Why a scene could not be read or written. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    #[error("cannot read or write {path}: {source}")]
+    #[error("cannot read or write {path}")]
     Io {
         path: PathBuf,
         #[source]
@@ -19,8 +19,8 @@ pub enum SceneError {
         message: String,
     },
     #[error(
-        "{path}: unsupported scene format; expected a house directory (with house.json), \
-         house.json, or a mesh file ending in .glb, .gltf, .obj or .ply"
+        "{path}: unsupported scene format; meshes end in .glb, .gltf, .obj or .ply, and a \
+         generated house is its directory or its house.json"
     )]
     UnsupportedFormat { path: PathBuf },
 }

@@ -33,7 +33,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                     "threads": 1 })
         }
     });
-    println!("{line}");
+    say!("{line}");
     Ok(())
 }
 

@@ -48,7 +48,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         .last()
         .copied()
         .unwrap_or(f32::INFINITY);
-    println!(
+    say!(
         "house {} ({} rooms, {} triangles): expert walked {:.2} m geodesic in {} actions, \
          stopped {:.2} m from the goal",
         a.seed,
@@ -58,12 +58,12 @@ pub fn run(a: &DemoArgs) -> Result<()> {
         record.actions.len(),
         end
     );
-    println!("house:  {}", house_dir.display());
-    println!(
+    say!("house:  {}", house_dir.display());
+    say!(
         "frames: {}/NNN.png  (RGB | depth | semantic, one per step)",
         frames_dir.display()
     );
-    println!(
+    say!(
         "map:    {}  (blue start, red goal, green path)",
         map_path.display()
     );

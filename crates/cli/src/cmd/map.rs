@@ -15,7 +15,7 @@ pub fn run(a: &MapArgs) -> Result<()> {
     let map = TopDown::new(&world.renderer, &world.grid, a.scale);
     let img = &map.image;
     write_rgb_png(&a.out, img.width, img.height, &img.rgb)?;
-    println!(
+    say!(
         "wrote {} ({} x {} px, {:.1} m2 navigable)",
         a.out.display(),
         img.width,

@@ -31,7 +31,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     write_class_png(&a.out.join(files[2]), w, h, &frame.class)?;
     write_class_color_png(&a.out.join(files[3]), w, h, &frame.class)?;
     for f in files {
-        println!("wrote {}", a.out.join(f).display());
+        say!("wrote {}", a.out.join(f).display());
     }
     Ok(())
 }

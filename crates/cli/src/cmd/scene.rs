@@ -15,14 +15,14 @@ fn gen(seed: u64, out: &Path) -> Result<()> {
     let json = sasra_scene::save_house(&house, out)?;
     let glb = out.join("house.glb");
     sasra_scene::io::export(&house.mesh(), &glb)?;
-    println!(
+    say!(
         "house {seed}: {} rooms, {} objects, {} triangles",
         house.rooms.len(),
         house.objects.len(),
         house.mesh().len()
     );
-    println!("wrote {}", json.display());
-    println!("wrote {}", glb.display());
+    say!("wrote {}", json.display());
+    say!("wrote {}", glb.display());
     Ok(())
 }
 
@@ -30,6 +30,6 @@ fn export(scene: &Path, out: &Path) -> Result<()> {
     let scene = super::load_scene(scene)?;
     sasra_scene::io::export(&scene.mesh, out)
         .with_context(|| format!("cannot export to {}", out.display()))?;
-    println!("wrote {} ({} triangles)", out.display(), scene.mesh.len());
+    say!("wrote {} ({} triangles)", out.display(), scene.mesh.len());
     Ok(())
 }
