@@ -10,7 +10,12 @@ use std::path::PathBuf;
 /// agent looks along -z at identity rotation, rotations are [x, y, z, w] quaternions,
 /// positions are on the floor (the camera is 1.25 m above).
 #[derive(Debug, Parser)]
-#[command(name = "sasra", version, propagate_version = true)]
+#[command(
+    name = "sasra",
+    version,
+    propagate_version = true,
+    after_help = "Quick start:\n  sasra demo                                   # house 0, an expert walk, pictures in out/demo\n  sasra scene gen --seed 7 --out h7            # another house\n  sasra map h7 --out h7/map.png                # what it looks like from above\n  sasra bench render h7                        # frames per second of the sensors"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -26,7 +31,8 @@ pub enum Command {
     Scene(SceneCommand),
     /// Render RGB, depth and semantic images at one pose.
     Render(RenderArgs),
-    /// Draw a scene top-down: navigable space, rooms, objects, doors.
+    /// Draw a scene top-down: what stands on the floor in mpcat40 colours, light where the
+    /// agent can stand, dark where it cannot.
     Map(MapArgs),
     /// Measure the renderer, the geodesic queries or the expert; prints one JSON line.
     Bench(BenchArgs),
@@ -67,6 +73,9 @@ pub enum SceneCommand {
 }
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  sasra render out/demo/house --position 2.1,0,3.4 --rotation 0,0.3827,0,0.9239 --out frame\n\nA position off the navigable space is refused, and the error names the nearest one that is\non it; `sasra map` shows where that space is. --rotation 0,0.3827,0,0.9239 turns the agent\n45 degrees to the left of -z."
+)]
 pub struct RenderArgs {
     /// A house directory, house.json, or a mesh file (.glb, .gltf, .obj, .ply).
     pub scene: PathBuf,
