@@ -34,8 +34,34 @@ pub enum Command {
     /// Draw a scene top-down: what stands on the floor in mpcat40 colours, light where the
     /// agent can stand, dark where it cannot.
     Map(MapArgs),
+    /// Read, check, summarise and convert VLN-CE episode files.
+    #[command(subcommand)]
+    Data(DataCommand),
     /// Measure the renderer, the geodesic queries or the expert; prints one JSON line.
     Bench(BenchArgs),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DataCommand {
+    /// Print the figures that matter for each split file, side by side: episodes, scenes,
+    /// geodesic distance, reference-path points, instruction words, the expert's actions (from
+    /// the `{split}_gt.json.gz` beside it, when present) and vocabulary coverage.
+    Stats {
+        /// `{split}.json.gz` files (VLN-CE format), ours or the real ones.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Print one JSON object per file instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Read a VLN-CE file, validate it, and write it again (`{split}.json.gz` or
+    /// `{split}_gt.json.gz`, told apart by the `_gt` suffix).
+    Convert {
+        /// The file to read.
+        input: PathBuf,
+        /// The file to write (written atomically).
+        output: PathBuf,
+    },
 }
 
 #[derive(Debug, Args)]

@@ -12,6 +12,7 @@ mod ground_truth;
 mod io;
 mod pyjson;
 mod scene;
+mod stats;
 mod validate;
 mod vocab;
 
@@ -23,6 +24,7 @@ pub use ground_truth::{
 };
 pub use io::{read_dataset, read_ground_truth, write_dataset, write_ground_truth};
 pub use scene::{resolve_scene, resolve_scene_existing};
+pub use stats::{split_stats, ActionStats, SplitStats, Summary};
 pub use validate::{validate, validate_ground_truth, MAX_COORDINATE_M};
 pub use vocab::{
     pad_to, tokenize, Vocab, INSTRUCTION_TOKENS_LEN, PAD_INDEX, PAD_TOKEN, UNK_INDEX, UNK_TOKEN,

@@ -5,7 +5,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use sasra_data::{read_dataset, read_ground_truth, write_dataset, write_ground_truth};
+use sasra_data::{read_dataset, read_ground_truth, split_stats, write_dataset, write_ground_truth};
 
 fn data_dir() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -111,6 +111,19 @@ fn val_unseen_matches_the_readme() {
         .episodes
         .iter()
         .all(|e| gt.contains_key(&e.episode_id)));
+
+    // `sasra data stats` reports the same figures.
+    let s = split_stats(&dataset, Some(&gt));
+    assert_eq!((s.episodes, s.scenes), (1_839, 11));
+    assert!((s.geodesic_distance_m.unwrap().mean - 8.90).abs() < 0.005);
+    assert!((s.reference_path_points.unwrap().mean - 5.9).abs() < 0.05);
+    assert!((s.instruction_words.unwrap().mean - 26.6).abs() < 0.05);
+    let a = s.expert_actions.unwrap();
+    assert!((a.per_episode.mean - 57.3).abs() < 0.05);
+    assert_eq!(
+        [a.stop, a.forward, a.left, a.right],
+        [1_839, 66_285, 19_656, 17_679]
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! One module per command; each validates its raw arguments into typed options first.
 
 mod bench;
+mod data;
 mod demo;
 mod map;
 mod render;
@@ -17,6 +18,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scene(c) => scene::run(c),
         Command::Render(a) => render::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Data(c) => data::run(c),
         Command::Bench(a) => bench::run(&a),
     }
 }

@@ -1,0 +1,145 @@
+use crate::args::DataCommand;
+use anyhow::{Context, Result};
+use sasra_data::{
+    read_dataset, read_ground_truth, split_stats, write_dataset, write_ground_truth, SplitStats,
+    Summary,
+};
+use std::path::{Path, PathBuf};
+
+pub fn run(cmd: DataCommand) -> Result<()> {
+    match cmd {
+        DataCommand::Stats { files, json } => stats(&files, json),
+        DataCommand::Convert { input, output } => convert(&input, &output),
+    }
+}
+
+/// `{split}_gt.json.gz` beside `{split}.json.gz`.
+fn ground_truth_beside(file: &Path) -> Option<PathBuf> {
+    let name = file.file_name()?.to_str()?;
+    let stem = name.strip_suffix(".json.gz")?;
+    Some(file.with_file_name(format!("{stem}_gt.json.gz")))
+}
+
+fn is_ground_truth(file: &Path) -> bool {
+    file.to_string_lossy().ends_with("_gt.json.gz")
+}
+
+fn stats(files: &[PathBuf], json: bool) -> Result<()> {
+    let mut all = Vec::new();
+    for f in files {
+        let dataset = read_dataset(f)?;
+        let gt = match ground_truth_beside(f).filter(|g| g.exists()) {
+            Some(g) => Some(read_ground_truth(&g)?),
+            None => None,
+        };
+        all.push((f, split_stats(&dataset, gt.as_ref())));
+    }
+    if json {
+        for (f, s) in &all {
+            let line = serde_json::json!({ "file": f, "stats": s });
+            say!("{line}");
+        }
+    } else {
+        say!("{}", table(&all));
+    }
+    Ok(())
+}
+
+fn mean_sd(s: Option<Summary>, digits: usize) -> String {
+    s.map_or("-".into(), |s| {
+        format!("{:.d$} ± {:.d$}", s.mean, s.std, d = digits)
+    })
+}
+
+fn range(s: Option<Summary>) -> String {
+    s.map_or("-".into(), |s| format!("{:.2} .. {:.2}", s.min, s.max))
+}
+
+fn rows(s: &SplitStats) -> Vec<(&'static str, String)> {
+    let a = s.expert_actions;
+    let mix = |n: fn(&sasra_data::ActionStats) -> usize| {
+        a.map_or("-".into(), |a| {
+            let total = (a.stop + a.forward + a.left + a.right).max(1);
+            format!("{} ({:.1}%)", n(&a), 100.0 * n(&a) as f64 / total as f64)
+        })
+    };
+    vec![
+        ("episodes", s.episodes.to_string()),
+        ("scenes", s.scenes.to_string()),
+        ("paths", s.paths.to_string()),
+        ("geodesic distance (m)", mean_sd(s.geodesic_distance_m, 2)),
+        ("  range", range(s.geodesic_distance_m)),
+        ("reference-path points", mean_sd(s.reference_path_points, 1)),
+        ("instruction words", mean_sd(s.instruction_words, 1)),
+        (
+            "expert actions / episode",
+            mean_sd(a.map(|a| a.per_episode), 1),
+        ),
+        ("  STOP", mix(|a| a.stop)),
+        ("  MOVE_FORWARD", mix(|a| a.forward)),
+        ("  TURN_LEFT", mix(|a| a.left)),
+        ("  TURN_RIGHT", mix(|a| a.right)),
+        (
+            "known tokens",
+            format!("{:.2}%", 100.0 * s.known_token_fraction),
+        ),
+        (
+            "vocabulary used",
+            format!("{:.1}%", 100.0 * s.vocab_used_fraction),
+        ),
+    ]
+}
+
+/// One column per file, the quantities as rows.
+fn table(all: &[(&PathBuf, SplitStats)]) -> String {
+    let columns: Vec<Vec<(&str, String)>> = all.iter().map(|(_, s)| rows(s)).collect();
+    let header: Vec<String> = (1..).zip(all).map(|(k, (f, _))| short_name(k, f)).collect();
+    let label_w = columns[0].iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let col_w: Vec<usize> = (0..all.len())
+        .map(|c| {
+            let cells = columns[c].iter().map(|r| r.1.chars().count());
+            cells.chain([header[c].chars().count()]).max().unwrap_or(0)
+        })
+        .collect();
+    let mut out = format!("{:label_w$}", "");
+    for (h, w) in header.iter().zip(&col_w) {
+        out += &format!("  {h:>w$}");
+    }
+    for r in 0..columns[0].len() {
+        out += &format!("\n{:label_w$}", columns[0][r].0);
+        for (c, w) in col_w.iter().enumerate() {
+            out += &format!("  {:>w$}", columns[c][r].1);
+        }
+    }
+    for (k, (f, _)) in (1..).zip(all) {
+        out += &format!("\n[{k}] {}", f.display());
+    }
+    out
+}
+
+/// `[k] <split>`: short enough for a column; the legend under the table gives the paths.
+fn short_name(k: usize, f: &Path) -> String {
+    let name = f
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    format!("[{k}] {}", name.trim_end_matches(".json.gz"))
+}
+
+fn convert(input: &Path, output: &Path) -> Result<()> {
+    if is_ground_truth(input) {
+        let gt = read_ground_truth(input)?;
+        write_ground_truth(&gt, output)
+            .with_context(|| format!("cannot write {}", output.display()))?;
+        say!(
+            "wrote {} ({} episodes of ground truth)",
+            output.display(),
+            gt.len()
+        );
+    } else {
+        let d = read_dataset(input)?;
+        write_dataset(&d, output).with_context(|| format!("cannot write {}", output.display()))?;
+        say!("wrote {} ({} episodes)", output.display(), d.episodes.len());
+    }
+    Ok(())
+}

@@ -1,0 +1,75 @@
+//! `sasra data` on the real VLN-CE files in `shared/data`: the figures the data README gives
+//! (computed there with Python), and a convert that keeps the content.
+
+mod common;
+
+use common::{sasra, sasra_fails, temp_dir};
+use std::path::{Path, PathBuf};
+
+fn real(split: &str, suffix: &str) -> Option<PathBuf> {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/R2R_VLNCE_v1-3_preprocessed")
+        .join(split)
+        .join(format!("{split}{suffix}.json.gz"));
+    if f.exists() {
+        return Some(f);
+    }
+    eprintln!("note: {} is absent; skipping", f.display());
+    None
+}
+
+#[test]
+fn stats_of_the_real_val_unseen_are_the_published_ones() {
+    let Some(f) = real("val_unseen", "") else {
+        return;
+    };
+    let out = sasra(&["data", "stats", f.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let s = &v["stats"];
+    assert_eq!(s["episodes"], 1839);
+    assert_eq!(s["scenes"], 11);
+    assert!((s["geodesic_distance_m"]["mean"].as_f64().unwrap() - 8.90).abs() < 0.005);
+    assert!((s["instruction_words"]["mean"].as_f64().unwrap() - 26.6).abs() < 0.05);
+    let a = &s["expert_actions"];
+    assert_eq!(
+        [&a["stop"], &a["forward"], &a["left"], &a["right"]],
+        [1839, 66285, 19656, 17679]
+    );
+    let table = sasra(&["data", "stats", f.to_str().unwrap()]);
+    assert!(table.contains("8.90 ± 2.67"), "{table}");
+}
+
+#[test]
+fn convert_keeps_a_real_file_and_refuses_a_broken_one() {
+    let (Some(eps), Some(gt)) = (real("val_seen", ""), real("val_seen", "_gt")) else {
+        return;
+    };
+    let dir = temp_dir("data_convert");
+    let (a, b) = (
+        dir.join("val_seen.json.gz"),
+        dir.join("val_seen_gt.json.gz"),
+    );
+    sasra(&[
+        "data",
+        "convert",
+        eps.to_str().unwrap(),
+        a.to_str().unwrap(),
+    ]);
+    sasra(&["data", "convert", gt.to_str().unwrap(), b.to_str().unwrap()]);
+    let before = sasra(&["data", "stats", eps.to_str().unwrap(), "--json"]);
+    let after = sasra(&["data", "stats", a.to_str().unwrap(), "--json"]);
+    let stats =
+        |s: &str| serde_json::from_str::<serde_json::Value>(s.trim()).unwrap()["stats"].clone();
+    assert_eq!(stats(&before), stats(&after));
+
+    let truncated = dir.join("cut.json.gz");
+    let bytes = std::fs::read(&eps).unwrap();
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let err = sasra_fails(&[
+        "data",
+        "convert",
+        truncated.to_str().unwrap(),
+        a.to_str().unwrap(),
+    ]);
+    assert!(err.contains("cut.json.gz"), "{err}");
+}
