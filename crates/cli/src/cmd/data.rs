@@ -105,10 +105,10 @@ fn table(all: &[(&PathBuf, SplitStats)]) -> String {
     for (h, w) in header.iter().zip(&col_w) {
         out += &format!("  {h:>w$}");
     }
-    for r in 0..columns[0].len() {
-        out += &format!("\n{:label_w$}", columns[0][r].0);
-        for (c, w) in col_w.iter().enumerate() {
-            out += &format!("  {:>w$}", columns[c][r].1);
+    for (r, (label, _)) in columns[0].iter().enumerate() {
+        out += &format!("\n{label:label_w$}");
+        for (column, w) in columns.iter().zip(&col_w) {
+            out += &format!("  {:>w$}", column[r].1);
         }
     }
     for (k, (f, _)) in (1..).zip(all) {
