@@ -34,15 +34,63 @@ pub enum Command {
     /// Draw a scene top-down: what stands on the floor in mpcat40 colours, light where the
     /// agent can stand, dark where it cannot.
     Map(MapArgs),
-    /// Read, check, summarise and convert VLN-CE episode files.
+    /// Run an agent over a split and score it exactly as VLN-CE does: stats.json,
+    /// episodes.jsonl and predictions.json (the leaderboard format) in --out. A run that was
+    /// stopped resumes where it stopped.
+    Eval(EvalArgs),
+    /// Generate, read, check, summarise and convert VLN-CE episode files.
     #[command(subcommand)]
     Data(DataCommand),
     /// Measure the renderer, the geodesic queries or the expert; prints one JSON line.
     Bench(BenchArgs),
 }
 
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra eval --agent oracle --split bench/val_unseen --scenes bench/scenes --out runs/oracle"
+)]
+pub struct EvalArgs {
+    /// The agent: random, forward (VLN-CE's hand-crafted agent) or oracle (the expert).
+    #[arg(long)]
+    pub agent: String,
+    /// A split directory (holding `<name>.json.gz` and `<name>_gt.json.gz`) or its
+    /// `{split}.json.gz`.
+    #[arg(long)]
+    pub split: PathBuf,
+    /// The directory that episode `scene_id`s are relative to.
+    #[arg(long)]
+    pub scenes: PathBuf,
+    /// Directory for the results (and the journal a stopped run resumes from).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the random agents (per episode, with the episode id).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// A few houses and a few dozen episodes: seconds; for tests and the quick start.
+    Tiny,
+    /// The paper's sizes: train 10,819 episodes over 61 houses, val_seen 778, val_unseen 1,839
+    /// over 11 houses.
+    Paper,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum DataCommand {
+    /// Generate the benchmark: <out>/scenes/..., and <out>/{train,val_seen,val_unseen}/ with
+    /// {split}.json.gz and {split}_gt.json.gz in the VLN-CE format.
+    Gen {
+        #[arg(long, value_enum)]
+        preset: PresetArg,
+        /// Same seed, same files, byte for byte.
+        #[arg(long)]
+        seed: u64,
+        /// Directory to write into (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the figures that matter for each split file, side by side: episodes, scenes,
     /// geodesic distance, reference-path points, instruction words, the expert's actions (from
     /// the `{split}_gt.json.gz` beside it, when present) and vocabulary coverage.

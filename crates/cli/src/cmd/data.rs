@@ -1,16 +1,40 @@
-use crate::args::DataCommand;
+use crate::args::{DataCommand, PresetArg};
 use anyhow::{Context, Result};
 use sasra_data::{
     read_dataset, read_ground_truth, split_stats, write_dataset, write_ground_truth, SplitStats,
     Summary,
 };
+use sasra_episodes::{generate_benchmark, Preset};
 use std::path::{Path, PathBuf};
 
 pub fn run(cmd: DataCommand) -> Result<()> {
     match cmd {
+        DataCommand::Gen { preset, seed, out } => gen(preset, seed, &out),
         DataCommand::Stats { files, json } => stats(&files, json),
         DataCommand::Convert { input, output } => convert(&input, &output),
     }
+}
+
+fn gen(preset: PresetArg, seed: u64, out: &Path) -> Result<()> {
+    let cfg = match preset {
+        PresetArg::Tiny => Preset::Tiny,
+        PresetArg::Paper => Preset::Paper,
+    }
+    .config();
+    let bar = super::progress::bar(0, "houses");
+    let summary = generate_benchmark(&cfg, seed, out, &|_stage, done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let files: Vec<PathBuf> = summary
+        .splits
+        .iter()
+        .map(|s| out.join(&s.split).join(format!("{}.json.gz", s.split)))
+        .collect();
+    stats(&files, false)?;
+    say!("scenes: {}", out.join("scenes").display());
+    Ok(())
 }
 
 /// `{split}_gt.json.gz` beside `{split}.json.gz`.

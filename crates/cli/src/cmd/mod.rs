@@ -3,7 +3,9 @@
 mod bench;
 mod data;
 mod demo;
+mod eval;
 mod map;
+mod progress;
 mod render;
 mod scene;
 
@@ -18,6 +20,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scene(c) => scene::run(c),
         Command::Render(a) => render::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Eval(a) => eval::run(&a),
         Command::Data(c) => data::run(c),
         Command::Bench(a) => bench::run(&a),
     }

@@ -1,0 +1,210 @@
+//! One agent over one split: scenes loaded once each, episodes in parallel, results journalled
+//! so a killed run resumes, final files in episode-id order so they do not depend on threads.
+
+use rayon::prelude::*;
+use sasra_data::{read_dataset, read_ground_truth, resolve_scene_existing, DataError};
+use sasra_data::{GroundTruth, GroundTruthMap};
+use sasra_env::{rollout, Env, EnvConfig, EpisodeSpec, World};
+use sasra_metrics::{aggregate, episode_metrics, Aggregate, EpisodeTrace, MetricsConfig};
+use sasra_scene::Scene;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use crate::output::{predictions, write_finals, EpisodeLine};
+use crate::resume::{self, Fingerprint, Finished};
+use crate::{episode_spec, AgentKind, EvalError};
+
+/// What to evaluate and where the results go.
+#[derive(Debug, Clone)]
+pub struct EvalOptions {
+    /// The split, `{split}.json.gz` in the VLN-CE format.
+    pub split_file: PathBuf,
+    /// The expert file; `None` means `{split}_gt.json.gz` beside the split.
+    pub gt_file: Option<PathBuf>,
+    /// The directory episode `scene_id`s are relative to.
+    pub scenes_dir: PathBuf,
+    pub agent: AgentKind,
+    /// Seeds the random agents, per episode with the episode id.
+    pub seed: u64,
+    /// Where `stats.json`, `episodes.jsonl`, `predictions.json` and the journal go.
+    pub out_dir: PathBuf,
+    pub env: EnvConfig,
+    pub metrics: MetricsConfig,
+}
+
+/// `{split}_gt.json.gz` beside `{split}.json.gz`.
+///
+/// ```
+/// use std::path::Path;
+/// let gt = sasra_eval::default_gt_path(Path::new("data/val_seen.json.gz"));
+/// assert_eq!(gt, Path::new("data/val_seen_gt.json.gz"));
+/// ```
+pub fn default_gt_path(split_file: &Path) -> PathBuf {
+    let name = split_file
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let gt = match name.strip_suffix(".json.gz") {
+        Some(stem) => format!("{stem}_gt.json.gz"),
+        None => format!("{name}_gt.json.gz"),
+    };
+    split_file.with_file_name(gt)
+}
+
+/// Runs `opts.agent` on every episode of the split and writes the results into
+/// `opts.out_dir`; `progress(done, total)` is called as episodes finish (from any thread).
+///
+/// d0 for SPL is our world's geodesic distance at the start (`distance_to_goal_m[0]`), not the
+/// file's `info.geodesic_distance`, so SPL is measured with the same distances as NE and OS.
+///
+/// # Errors
+/// An [`EvalError`] naming the file, scene or episode that stopped it. Episodes finished
+/// before the error stay in the journal and are not run again.
+pub fn evaluate(
+    opts: &EvalOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Aggregate, EvalError> {
+    let (specs, gt, gt_file) = load_split(opts)?;
+    let fp = Fingerprint {
+        split_file: opts.split_file.clone(),
+        gt_file,
+        agent: opts.agent,
+        seed: opts.seed,
+        env: opts.env.clone(),
+        metrics: opts.metrics,
+    };
+    let (mut done, journal) = resume::open(&opts.out_dir, &fp)?;
+    let in_split: BTreeSet<u64> = specs.iter().map(|s| s.episode_id).collect();
+    done.retain(|id, _| in_split.contains(id));
+    let pending: Vec<&EpisodeSpec> = specs
+        .iter()
+        .filter(|s| !done.contains_key(&s.episode_id))
+        .collect();
+    let worlds = load_worlds(&pending, opts)?;
+    let (total, finished) = (specs.len(), AtomicUsize::new(done.len()));
+    progress(done.len(), total);
+    let fresh = pending
+        .par_iter()
+        .map(|spec| {
+            let f = run_episode(spec, &worlds[&spec.scene_id], &gt[&spec.episode_id], opts)?;
+            journal.append(&f)?;
+            progress(finished.fetch_add(1, Ordering::SeqCst) + 1, total);
+            Ok(f)
+        })
+        .collect::<Result<Vec<Finished>, EvalError>>()?;
+    done.extend(fresh.into_iter().map(|f| (f.episode.episode_id, f)));
+    finish(opts, done)
+}
+
+type Split = (Vec<EpisodeSpec>, GroundTruthMap, PathBuf);
+
+fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
+    let dataset = read_dataset(&opts.split_file)?;
+    if dataset.episodes.is_empty() {
+        return Err(EvalError::NoEpisodes {
+            path: opts.split_file.clone(),
+        });
+    }
+    let gt_path = opts
+        .gt_file
+        .clone()
+        .unwrap_or_else(|| default_gt_path(&opts.split_file));
+    if !gt_path.is_file() {
+        return Err(EvalError::GroundTruthMissing { path: gt_path });
+    }
+    let gt = read_ground_truth(&gt_path)?;
+    let specs = dataset
+        .episodes
+        .iter()
+        .map(episode_spec)
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(s) = specs.iter().find(|s| !gt.contains_key(&s.episode_id)) {
+        return Err(EvalError::GroundTruthEntryMissing {
+            episode_id: s.episode_id,
+            path: gt_path,
+        });
+    }
+    Ok((specs, gt, gt_path))
+}
+
+/// Each scene the pending episodes need, loaded once (in parallel) and shared.
+fn load_worlds(
+    pending: &[&EpisodeSpec],
+    opts: &EvalOptions,
+) -> Result<BTreeMap<String, Arc<World>>, EvalError> {
+    let mut first_use: BTreeMap<&str, u64> = BTreeMap::new();
+    for spec in pending {
+        first_use.entry(&spec.scene_id).or_insert(spec.episode_id);
+    }
+    let scenes: Vec<(&str, u64)> = first_use.into_iter().collect();
+    scenes
+        .par_iter()
+        .map(|&(scene_id, episode_id)| {
+            let world = load_world(scene_id, episode_id, opts)?;
+            Ok((scene_id.to_owned(), Arc::new(world)))
+        })
+        .collect()
+}
+
+fn load_world(scene_id: &str, episode_id: u64, opts: &EvalOptions) -> Result<World, EvalError> {
+    let fail = |problem: String| EvalError::Scene {
+        scene_id: scene_id.to_owned(),
+        episode_id,
+        problem,
+    };
+    let path = resolve_scene_existing(&opts.scenes_dir, scene_id).map_err(|e| match e {
+        DataError::Scene { problem, .. } => fail(problem),
+        other => fail(other.to_string()),
+    })?;
+    let scene = Scene::load(&path).map_err(|e| fail(e.to_string()))?;
+    World::build(scene, &opts.env).map_err(|e| fail(format!("no navigable space: {e}")))
+}
+
+fn run_episode(
+    spec: &EpisodeSpec,
+    world: &Arc<World>,
+    gt: &GroundTruth,
+    opts: &EvalOptions,
+) -> Result<Finished, EvalError> {
+    let episode_id = spec.episode_id;
+    let mut env = Env::new(Arc::clone(world), opts.env.clone());
+    let mut agent = opts.agent.build(opts.seed);
+    let record = rollout(&mut env, agent.as_mut(), spec)
+        .map_err(|source| EvalError::Env { episode_id, source })?;
+    let trace = EpisodeTrace {
+        positions: record
+            .poses
+            .iter()
+            .map(|p| p.position.as_dvec3().to_array())
+            .collect(),
+        distance_to_goal_m: record
+            .distance_to_goal_m
+            .iter()
+            .map(|&d| d.into())
+            .collect(),
+        stopped: record.stopped,
+    };
+    let d0 = trace.distance_to_goal_m[0];
+    let metrics = episode_metrics(&trace, &gt.locations, d0, &opts.metrics)
+        .map_err(|source| EvalError::Metrics { episode_id, source })?;
+    Ok(Finished {
+        episode: EpisodeLine::new(episode_id, &metrics, &record),
+        predictions: predictions(&record),
+    })
+}
+
+/// Aggregates in episode-id order and writes the final files.
+fn finish(opts: &EvalOptions, done: BTreeMap<u64, Finished>) -> Result<Aggregate, EvalError> {
+    let ordered: Vec<_> = done
+        .into_values()
+        .map(|f| (f.episode, f.predictions))
+        .collect();
+    let metrics: Vec<_> = ordered.iter().map(|(line, _)| line.metrics()).collect();
+    let stats = aggregate(&metrics).map_err(|_| EvalError::NoEpisodes {
+        path: opts.split_file.clone(),
+    })?;
+    write_finals(&opts.out_dir, &stats, &ordered)?;
+    Ok(stats)
+}

@@ -1,0 +1,27 @@
+//! Evaluation on a VLN-CE split: the non-learning agents (Random, Forward-only, the oracle),
+//! one agent run over every episode of a split in parallel, and VLN-CE's outputs: the stats
+//! JSON (`stats.json`), one line per episode (`episodes.jsonl`) and the leaderboard
+//! predictions (`predictions.json`). A killed run resumes from its journal and ends with the
+//! same bytes as an uninterrupted one (SPEC sections 8 and 10).
+//!
+//! Nothing here depends on a model: learned agents come in through [`sasra_env::Policy`].
+
+mod agents;
+mod error;
+mod evaluate;
+mod output;
+mod resume;
+mod spec;
+
+pub use agents::{
+    AgentKind, ForwardAgent, OracleAgent, RandomAgent, FORWARD_STEPS, MAX_TURNS,
+    RANDOM_ACTION_PROBS,
+};
+pub use error::EvalError;
+pub use evaluate::{default_gt_path, evaluate, EvalOptions};
+pub use output::{
+    heading_rad, predictions, EpisodeLine, PredictionStep, EPISODES_FILE, PREDICTIONS_FILE,
+    STATS_FILE,
+};
+pub use resume::{Fingerprint, CONFIG_FILE, PARTIAL_FILE};
+pub use spec::episode_spec;

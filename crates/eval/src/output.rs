@@ -1,0 +1,192 @@
+//! What an evaluation writes: VLN-CE's stats JSON, one line per episode, and the leaderboard
+//! predictions. Every final file is written beside its name and renamed over it.
+
+use glam::{DQuat, DVec3};
+use sasra_env::EpisodeRecord;
+use sasra_metrics::{Aggregate, EpisodeMetrics};
+use sasra_scene::Pose;
+use serde::ser::{SerializeMap, Serializer};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::EvalError;
+
+/// The aggregate under VLN-CE's keys, `json.dump(stats, f, indent=4)` style.
+pub const STATS_FILE: &str = "stats.json";
+/// One [`EpisodeLine`] per line, sorted by episode id.
+pub const EPISODES_FILE: &str = "episodes.jsonl";
+/// The leaderboard's `{episode_id: [{position, heading, stop}, ...]}`.
+pub const PREDICTIONS_FILE: &str = "predictions.json";
+
+/// One episode's results: its id, every VLN-CE metric, and the actions it took (Habitat's
+/// indices, STOP = 0 ... TURN_RIGHT = 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodeLine {
+    pub episode_id: u64,
+    pub distance_to_goal: f64,
+    pub success: f64,
+    pub spl: f64,
+    pub ndtw: f64,
+    pub sdtw: f64,
+    pub path_length: f64,
+    pub oracle_success: f64,
+    pub steps_taken: f64,
+    pub actions: Vec<u8>,
+}
+
+impl EpisodeLine {
+    pub fn new(episode_id: u64, m: &EpisodeMetrics, record: &EpisodeRecord) -> EpisodeLine {
+        EpisodeLine {
+            episode_id,
+            distance_to_goal: m.distance_to_goal,
+            success: m.success,
+            spl: m.spl,
+            ndtw: m.ndtw,
+            sdtw: m.sdtw,
+            path_length: m.path_length,
+            oracle_success: m.oracle_success,
+            steps_taken: m.steps_taken,
+            actions: record.actions.iter().map(|a| a.index() as u8).collect(),
+        }
+    }
+
+    pub fn metrics(&self) -> EpisodeMetrics {
+        EpisodeMetrics {
+            distance_to_goal: self.distance_to_goal,
+            success: self.success,
+            spl: self.spl,
+            ndtw: self.ndtw,
+            sdtw: self.sdtw,
+            path_length: self.path_length,
+            oracle_success: self.oracle_success,
+            steps_taken: self.steps_taken,
+        }
+    }
+}
+
+/// One entry of the leaderboard predictions: VLN-CE's `VLNCEInferenceEnv.get_info`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PredictionStep {
+    pub position: [f64; 3],
+    /// Radians, [`heading_rad`].
+    pub heading: f64,
+    /// `task.is_stop_called`: true only on the entry after STOP.
+    pub stop: bool,
+}
+
+/// The predictions of an episode as VLN-CE's inference writes them: one entry after reset,
+/// then one after every action.
+pub fn predictions(record: &EpisodeRecord) -> Vec<PredictionStep> {
+    let last = record.poses.len() - 1;
+    record
+        .poses
+        .iter()
+        .enumerate()
+        .map(|(i, pose)| PredictionStep {
+            position: pose.position.as_dvec3().to_array(),
+            heading: heading_rad(pose),
+            stop: record.stopped && i == last,
+        })
+        .collect()
+}
+
+/// habitat's heading: `heading_vector = quaternion_rotate_vector(rotation.inverse(), [0, 0,
+/// -1])`, then `cartesian_to_polar(-heading_vector[2], heading_vector[0])[1]`, i.e.
+/// `atan2(v[0], -v[2])`. For a turn about +y it is the yaw, left positive.
+///
+/// ```
+/// use sasra_scene::Pose;
+/// let pose = Pose::from_yaw(glam::Vec3::ZERO, 0.5);
+/// assert!((sasra_eval::heading_rad(&pose) - 0.5).abs() < 1e-6);
+/// ```
+pub fn heading_rad(pose: &Pose) -> f64 {
+    let q = pose.rotation;
+    let q = DQuat::from_xyzw(
+        f64::from(q.x),
+        f64::from(q.y),
+        f64::from(q.z),
+        f64::from(q.w),
+    );
+    let v = q.inverse() * DVec3::NEG_Z;
+    v.x.atan2(-v.z)
+}
+
+/// Writes `bytes` to `path` through `path.tmp` and a rename.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, bytes).map_err(EvalError::io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(EvalError::io(path))
+}
+
+pub(crate) fn pretty_json(value: &impl Serialize, indent: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    let fmt = serde_json::ser::PrettyFormatter::with_indent(indent);
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, fmt);
+    // Serialising our own plain structs into memory cannot fail.
+    value
+        .serialize(&mut ser)
+        .expect("in-memory JSON serialisation");
+    out.push(b'\n');
+    out
+}
+
+/// Writes `stats.json`, `episodes.jsonl` and `predictions.json`; `done` is sorted by id.
+pub(crate) fn write_finals(
+    out_dir: &Path,
+    stats: &Aggregate,
+    done: &[(EpisodeLine, Vec<PredictionStep>)],
+) -> Result<(), EvalError> {
+    let mut lines = Vec::new();
+    for (line, _) in done {
+        lines.extend(serde_json::to_vec(line).expect("in-memory JSON serialisation"));
+        lines.push(b'\n');
+    }
+    write_atomic(&out_dir.join(EPISODES_FILE), &lines)?;
+    let preds = Predictions(done);
+    write_atomic(&out_dir.join(PREDICTIONS_FILE), &pretty_json(&preds, b"  "))?;
+    write_atomic(&out_dir.join(STATS_FILE), &pretty_json(stats, b"    "))
+}
+
+/// The predictions map in the order of the episodes (ascending id), keys as strings.
+struct Predictions<'a>(&'a [(EpisodeLine, Vec<PredictionStep>)]);
+
+impl Serialize for Predictions<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (line, steps) in self.0 {
+            map.serialize_entry(&line.episode_id.to_string(), steps)?;
+        }
+        map.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn heading_is_habitats_yaw_left_positive() {
+        // Facing -x (a left turn of 90 deg from -z) is +pi/2; facing +x is -pi/2.
+        for (yaw, expected) in [(FRAC_PI_2, FRAC_PI_2), (-FRAC_PI_2, -FRAC_PI_2), (PI, PI)] {
+            let pose = Pose::from_yaw(Vec3::ZERO, yaw as f32);
+            assert!((heading_rad(&pose).abs() - expected.abs()).abs() < 1e-6);
+            assert!(expected == PI || (heading_rad(&pose) - expected).abs() < 1e-6);
+        }
+        // habitat reads the rotation's inverse: a quaternion and its negation agree.
+        let q = Quat::from_rotation_y(0.3);
+        let a = heading_rad(&Pose {
+            position: Vec3::ZERO,
+            rotation: q,
+        });
+        let b = heading_rad(&Pose {
+            position: Vec3::ZERO,
+            rotation: -q,
+        });
+        assert!((a - b).abs() < 1e-9 && (a - 0.3).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,200 @@
+//! Resuming a killed evaluation: every finished episode is appended, flushed, as one line of
+//! `episodes.partial.jsonl`; a rerun with the same options (checked against `eval_config.json`)
+//! keeps those lines, drops a half-written last line, and runs only the rest.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use sasra_env::EnvConfig;
+use sasra_metrics::MetricsConfig;
+
+use crate::output::{write_atomic, EpisodeLine, PredictionStep};
+use crate::{AgentKind, EvalError};
+
+/// The journal of finished episodes, in the order they finished.
+pub const PARTIAL_FILE: &str = "episodes.partial.jsonl";
+/// The options a run's outputs belong to.
+pub const CONFIG_FILE: &str = "eval_config.json";
+
+/// What makes two runs the same run: a journal is only resumed under the same fingerprint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fingerprint {
+    /// The split file, as given.
+    pub split_file: PathBuf,
+    /// The ground-truth file, as given or derived from the split.
+    pub gt_file: PathBuf,
+    pub agent: AgentKind,
+    pub seed: u64,
+    /// The task contract the episodes ran under.
+    pub env: EnvConfig,
+    /// How the metrics were computed.
+    pub metrics: MetricsConfig,
+}
+
+/// One journal line: the episode's results and its predictions.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Finished {
+    pub episode: EpisodeLine,
+    pub predictions: Vec<PredictionStep>,
+}
+
+/// Checks or writes `eval_config.json`, then returns the journal's finished episodes by id.
+pub(crate) fn open(
+    out_dir: &Path,
+    fp: &Fingerprint,
+) -> Result<(BTreeMap<u64, Finished>, Journal), EvalError> {
+    std::fs::create_dir_all(out_dir).map_err(EvalError::io(out_dir))?;
+    let partial = out_dir.join(PARTIAL_FILE);
+    let done = if partial.exists() {
+        check_fingerprint(out_dir, fp)?;
+        read_partial(&partial)?
+    } else {
+        BTreeMap::new()
+    };
+    let json = serde_json::to_vec_pretty(fp).expect("in-memory JSON serialisation");
+    write_atomic(&out_dir.join(CONFIG_FILE), &json)?;
+    // Rewrite the journal with whole lines only, so the next append starts on a fresh line.
+    let mut kept = Vec::new();
+    for f in done.values() {
+        kept.extend(line_bytes(f));
+    }
+    write_atomic(&partial, &kept)?;
+    let file = OpenOptions::new()
+        .append(true)
+        .open(&partial)
+        .map_err(EvalError::io(&partial))?;
+    Ok((
+        done,
+        Journal {
+            path: partial,
+            file: Mutex::new(file),
+        },
+    ))
+}
+
+fn check_fingerprint(out_dir: &Path, fp: &Fingerprint) -> Result<(), EvalError> {
+    let path = out_dir.join(CONFIG_FILE);
+    let changed = |stored: String, requested: String| EvalError::OptionsChanged {
+        dir: out_dir.to_owned(),
+        stored,
+        requested,
+    };
+    let Ok(text) = std::fs::read(&path) else {
+        return Err(changed(format!("no readable {CONFIG_FILE}"), describe(fp)));
+    };
+    match serde_json::from_slice::<Fingerprint>(&text) {
+        Ok(stored) if stored == *fp => Ok(()),
+        Ok(stored) => {
+            let (was, now) = differences(&stored, fp);
+            Err(changed(was, now))
+        }
+        Err(e) => Err(changed(
+            format!("unreadable {CONFIG_FILE}: {e}"),
+            describe(fp),
+        )),
+    }
+}
+
+fn describe(fp: &Fingerprint) -> String {
+    format!(
+        "split {}, agent {}, seed {}",
+        fp.split_file.display(),
+        fp.agent.name(),
+        fp.seed
+    )
+}
+
+/// The options that differ, as the stored run had them and as this run asks.
+fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
+    let mut was = Vec::new();
+    let mut now = Vec::new();
+    let mut differ = |same: bool, a: String, b: String| {
+        if !same {
+            was.push(a);
+            now.push(b);
+        }
+    };
+    differ(
+        stored.split_file == fp.split_file,
+        format!("split {}", stored.split_file.display()),
+        format!("split {}", fp.split_file.display()),
+    );
+    differ(
+        stored.gt_file == fp.gt_file,
+        format!("ground truth {}", stored.gt_file.display()),
+        format!("ground truth {}", fp.gt_file.display()),
+    );
+    differ(
+        stored.agent == fp.agent,
+        format!("agent {}", stored.agent.name()),
+        format!("agent {}", fp.agent.name()),
+    );
+    differ(
+        stored.seed == fp.seed,
+        format!("seed {}", stored.seed),
+        format!("seed {}", fp.seed),
+    );
+    differ(
+        stored.env == fp.env,
+        format!("env config {:?}", stored.env),
+        "another env config".to_owned(),
+    );
+    differ(
+        stored.metrics == fp.metrics,
+        format!("metrics config {:?}", stored.metrics),
+        format!("metrics config {:?}", fp.metrics),
+    );
+    (was.join(", "), now.join(", "))
+}
+
+/// The whole lines of the journal; a last line without its newline was cut by a kill and is
+/// dropped. A repeated episode keeps its first line.
+fn read_partial(path: &Path) -> Result<BTreeMap<u64, Finished>, EvalError> {
+    let bytes = std::fs::read(path).map_err(EvalError::io(path))?;
+    let Some(end) = bytes.iter().rposition(|&b| b == b'\n') else {
+        return Ok(BTreeMap::new());
+    };
+    let mut done = BTreeMap::new();
+    for (i, line) in bytes[..end].split(|&b| b == b'\n').enumerate() {
+        if line.is_empty() {
+            continue;
+        }
+        let f: Finished = serde_json::from_slice(line).map_err(|e| EvalError::PartialLine {
+            path: path.to_owned(),
+            line: i + 1,
+            problem: e.to_string(),
+        })?;
+        done.entry(f.episode.episode_id).or_insert(f);
+    }
+    Ok(done)
+}
+
+fn line_bytes(f: &Finished) -> Vec<u8> {
+    let mut line = serde_json::to_vec(f).expect("in-memory JSON serialisation");
+    line.push(b'\n');
+    line
+}
+
+/// The open journal; threads append whole lines through it.
+#[derive(Debug)]
+pub(crate) struct Journal {
+    path: PathBuf,
+    file: Mutex<File>,
+}
+
+impl Journal {
+    /// Appends one line in a single write and flushes it.
+    pub fn append(&self, f: &Finished) -> Result<(), EvalError> {
+        let line = line_bytes(f);
+        let mut file = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        file.write_all(&line)
+            .and_then(|()| file.flush())
+            .map_err(EvalError::io(&self.path))
+    }
+}
