@@ -7,6 +7,9 @@ use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sasra_env::{rollout, EnvConfig, EpisodeSpec, ExpertPolicy, World};
+use sasra_episodes::{generate_benchmark, Preset};
+use sasra_eval::AgentKind;
+use sasra_metrics::Aggregate;
 use sasra_render::{write_rgb_png, CameraSpec, Outputs};
 use sasra_scene::gen::{generate, GenConfig};
 use sasra_scene::{Pose, Rng, Scene};
@@ -66,6 +69,37 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     say!(
         "map:    {}  (blue start, red goal, green path)",
         map_path.display()
+    );
+    benchmark(a)
+}
+
+/// The tiny benchmark, and the three non-learning agents on its val_unseen split.
+fn benchmark(a: &DemoArgs) -> Result<()> {
+    let bench = a.out.join("bench");
+    let bar = super::progress::bar(0, "houses");
+    generate_benchmark(&Preset::Tiny.config(), a.seed, &bench, &|_, done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let split = bench.join("val_unseen").join("val_unseen.json.gz");
+    let scenes = bench.join("scenes");
+    let mut rows = Vec::new();
+    for agent in [AgentKind::Random, AgentKind::Forward, AgentKind::Oracle] {
+        let out = a.out.join("eval").join(agent.name());
+        let stats = super::eval::run_agent(agent, &split, &scenes, &out, a.seed)?;
+        rows.push((agent.name(), stats));
+    }
+    let table: Vec<(&str, &Aggregate)> = rows.iter().map(|(n, s)| (*n, s)).collect();
+    say!(
+        "\nthe tiny benchmark's val_unseen ({}), seed {}:",
+        split.display(),
+        a.seed
+    );
+    say!("{}", super::eval::table(&table));
+    say!(
+        "results: {}/<agent>/{{stats.json, episodes.jsonl, predictions.json}}",
+        a.out.join("eval").display()
     );
     Ok(())
 }
