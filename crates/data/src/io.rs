@@ -230,3 +230,22 @@ fn write_gzip_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
     file.flush()?;
     file.sync_all()
 }
+
+/// `{split}_gt.json.gz` beside `{split}.json.gz`.
+///
+/// ```
+/// use std::path::Path;
+/// let gt = sasra_data::ground_truth_path(Path::new("data/val_seen.json.gz"));
+/// assert_eq!(gt, Path::new("data/val_seen_gt.json.gz"));
+/// ```
+pub fn ground_truth_path(split_file: &Path) -> PathBuf {
+    let name = split_file
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let gt = match name.strip_suffix(".json.gz") {
+        Some(stem) => format!("{stem}_gt.json.gz"),
+        None => format!("{name}_gt.json.gz"),
+    };
+    split_file.with_file_name(gt)
+}

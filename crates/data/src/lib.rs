@@ -22,7 +22,9 @@ pub use ground_truth::{
     GroundTruth, GroundTruthMap, ACTION_MOVE_FORWARD, ACTION_STOP, ACTION_TURN_LEFT,
     ACTION_TURN_RIGHT,
 };
-pub use io::{read_dataset, read_ground_truth, write_dataset, write_ground_truth};
+pub use io::{
+    ground_truth_path, read_dataset, read_ground_truth, write_dataset, write_ground_truth,
+};
 pub use scene::{resolve_scene, resolve_scene_existing};
 pub use stats::{split_stats, ActionStats, SplitStats, Summary};
 pub use validate::{validate, validate_ground_truth, MAX_COORDINATE_M};

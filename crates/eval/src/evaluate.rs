@@ -8,7 +8,7 @@ use sasra_env::{rollout, Env, EnvConfig, EpisodeSpec, World};
 use sasra_metrics::{aggregate, episode_metrics, Aggregate, EpisodeTrace, MetricsConfig};
 use sasra_scene::Scene;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -32,25 +32,6 @@ pub struct EvalOptions {
     pub out_dir: PathBuf,
     pub env: EnvConfig,
     pub metrics: MetricsConfig,
-}
-
-/// `{split}_gt.json.gz` beside `{split}.json.gz`.
-///
-/// ```
-/// use std::path::Path;
-/// let gt = sasra_eval::default_gt_path(Path::new("data/val_seen.json.gz"));
-/// assert_eq!(gt, Path::new("data/val_seen_gt.json.gz"));
-/// ```
-pub fn default_gt_path(split_file: &Path) -> PathBuf {
-    let name = split_file
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let gt = match name.strip_suffix(".json.gz") {
-        Some(stem) => format!("{stem}_gt.json.gz"),
-        None => format!("{name}_gt.json.gz"),
-    };
-    split_file.with_file_name(gt)
 }
 
 /// Runs `opts.agent` on every episode of the split and writes the results into
@@ -110,7 +91,7 @@ fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
     let gt_path = opts
         .gt_file
         .clone()
-        .unwrap_or_else(|| default_gt_path(&opts.split_file));
+        .unwrap_or_else(|| sasra_data::ground_truth_path(&opts.split_file));
     if !gt_path.is_file() {
         return Err(EvalError::GroundTruthMissing { path: gt_path });
     }

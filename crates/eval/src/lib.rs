@@ -18,7 +18,7 @@ pub use agents::{
     RANDOM_ACTION_PROBS,
 };
 pub use error::EvalError;
-pub use evaluate::{default_gt_path, evaluate, EvalOptions};
+pub use evaluate::{evaluate, EvalOptions};
 pub use output::{
     heading_rad, predictions, EpisodeLine, PredictionStep, EPISODES_FILE, PREDICTIONS_FILE,
     STATS_FILE,

@@ -1,8 +1,8 @@
 use crate::args::{DataCommand, PresetArg};
 use anyhow::{Context, Result};
 use sasra_data::{
-    read_dataset, read_ground_truth, split_stats, write_dataset, write_ground_truth, SplitStats,
-    Summary,
+    ground_truth_path, read_dataset, read_ground_truth, split_stats, write_dataset,
+    write_ground_truth, SplitStats, Summary,
 };
 use sasra_episodes::{generate_benchmark, Preset};
 use std::path::{Path, PathBuf};
@@ -37,13 +37,6 @@ fn gen(preset: PresetArg, seed: u64, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `{split}_gt.json.gz` beside `{split}.json.gz`.
-fn ground_truth_beside(file: &Path) -> Option<PathBuf> {
-    let name = file.file_name()?.to_str()?;
-    let stem = name.strip_suffix(".json.gz")?;
-    Some(file.with_file_name(format!("{stem}_gt.json.gz")))
-}
-
 fn is_ground_truth(file: &Path) -> bool {
     file.to_string_lossy().ends_with("_gt.json.gz")
 }
@@ -52,7 +45,7 @@ fn stats(files: &[PathBuf], json: bool) -> Result<()> {
     let mut all = Vec::new();
     for f in files {
         let dataset = read_dataset(f)?;
-        let gt = match ground_truth_beside(f).filter(|g| g.exists()) {
+        let gt = match Some(ground_truth_path(f)).filter(|g| g.exists()) {
             Some(g) => Some(read_ground_truth(&g)?),
             None => None,
         };
