@@ -66,6 +66,10 @@ pub struct EvalArgs {
     /// Seed of the random agents (per episode, with the episode id).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Render RGB, depth and semantics at every step even though these agents are blind:
+    /// the results are the same, the time is what evaluation with rendering on costs.
+    #[arg(long)]
+    pub render: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -15,6 +15,6 @@ pub use config::{EnvConfig, SensorSet};
 pub use env::{Env, Observations, StepResult};
 pub use episode::EpisodeSpec;
 pub use error::EnvError;
-pub use rollout::{rollout, EpisodeRecord, ExpertPolicy, Policy};
+pub use rollout::{rollout, EpisodeRecord, ExpertPolicy, Policy, WithSensors};
 pub use sasra_nav::Action;
 pub use world::World;

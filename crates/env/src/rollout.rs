@@ -83,3 +83,37 @@ impl Policy for ExpertPolicy {
         observations.expert_action
     }
 }
+
+/// Another agent with its sensors overridden: `WithSensors(agent, SensorSet::ALL)` makes a
+/// blind agent run with every camera rendering, to measure what evaluation costs with
+/// rendering on. The actions are the inner agent's.
+#[derive(Debug)]
+pub struct WithSensors<P>(pub P, pub SensorSet);
+
+impl<P: Policy> Policy for WithSensors<P> {
+    fn sensors(&self) -> SensorSet {
+        self.1
+    }
+
+    fn reset(&mut self, episode: &EpisodeSpec) {
+        self.0.reset(episode);
+    }
+
+    fn act(&mut self, observations: &Observations) -> Action {
+        self.0.act(observations)
+    }
+}
+
+impl<P: Policy + ?Sized> Policy for Box<P> {
+    fn sensors(&self) -> SensorSet {
+        (**self).sensors()
+    }
+
+    fn reset(&mut self, episode: &EpisodeSpec) {
+        (**self).reset(episode);
+    }
+
+    fn act(&mut self, observations: &Observations) -> Action {
+        (**self).act(observations)
+    }
+}

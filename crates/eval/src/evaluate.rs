@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use sasra_data::{read_dataset, read_ground_truth, resolve_scene_existing, DataError};
 use sasra_data::{GroundTruth, GroundTruthMap};
-use sasra_env::{rollout, Env, EnvConfig, EpisodeSpec, World};
+use sasra_env::{rollout, Env, EnvConfig, EpisodeSpec, SensorSet, World};
 use sasra_metrics::{aggregate, episode_metrics, Aggregate, EpisodeTrace, MetricsConfig};
 use sasra_scene::Scene;
 use std::collections::{BTreeMap, BTreeSet};
@@ -32,6 +32,9 @@ pub struct EvalOptions {
     pub out_dir: PathBuf,
     pub env: EnvConfig,
     pub metrics: MetricsConfig,
+    /// Render every sensor even for a blind agent (the results do not change; only the time
+    /// does), to measure evaluation with rendering on.
+    pub render_all: bool,
 }
 
 /// Runs `opts.agent` on every episode of the split and writes the results into
@@ -151,7 +154,12 @@ fn run_episode(
 ) -> Result<Finished, EvalError> {
     let episode_id = spec.episode_id;
     let mut env = Env::new(Arc::clone(world), opts.env.clone());
-    let mut agent = opts.agent.build(opts.seed);
+    let agent = opts.agent.build(opts.seed);
+    let mut agent: Box<dyn sasra_env::Policy + Send> = if opts.render_all {
+        Box::new(sasra_env::WithSensors(agent, SensorSet::ALL))
+    } else {
+        agent
+    };
     let record = rollout(&mut env, agent.as_mut(), spec)
         .map_err(|source| EvalError::Env { episode_id, source })?;
     let trace = EpisodeTrace {

@@ -106,6 +106,25 @@ fn files_have_vlnce_keys_and_one_entry_per_episode() {
 }
 
 #[test]
+fn rendering_every_sensor_changes_no_result() {
+    let fx = fixture(1, 3);
+    let blind = evaluate(&fx.options(AgentKind::Random, SEED, "blind"), &no_progress).unwrap();
+    let seeing = sasra_eval::EvalOptions {
+        render_all: true,
+        ..fx.options(AgentKind::Random, SEED, "seeing")
+    };
+    assert_eq!(evaluate(&seeing, &no_progress).unwrap(), blind);
+    assert_eq!(
+        read(
+            &fx.options(AgentKind::Random, SEED, "blind")
+                .out_dir
+                .join(EPISODES_FILE)
+        ),
+        read(&seeing.out_dir.join(EPISODES_FILE))
+    );
+}
+
+#[test]
 fn missing_scene_names_the_scene_and_the_episode() {
     let fx = fixture(1, 2);
     let mut episodes = fx.episodes.clone();

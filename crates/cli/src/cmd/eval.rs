@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 pub fn run(a: &EvalArgs) -> Result<()> {
     let agent = AgentKind::from_name(&a.agent)?;
     let split_file = split_file(&a.split)?;
-    let stats = run_agent(agent, &split_file, &a.scenes, &a.out, a.seed)?;
+    let stats = run_agent(agent, &split_file, &a.scenes, &a.out, a.seed, a.render)?;
     say!("{}", table(&[(a.agent.as_str(), &stats)]));
     for f in ["stats.json", "episodes.jsonl", "predictions.json"] {
         say!("wrote {}", a.out.join(f).display());
@@ -25,6 +25,7 @@ pub fn run_agent(
     scenes: &Path,
     out: &Path,
     seed: u64,
+    render: bool,
 ) -> Result<Aggregate> {
     let opts = EvalOptions {
         split_file: split_file.to_path_buf(),
@@ -35,6 +36,7 @@ pub fn run_agent(
         out_dir: out.to_path_buf(),
         env: EnvConfig::default(),
         metrics: MetricsConfig::default(),
+        render_all: render,
     };
     let bar = super::progress::bar(0, "episodes");
     let stats = evaluate(&opts, &|done, total| {

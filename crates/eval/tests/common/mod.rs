@@ -42,6 +42,7 @@ impl Fixture {
             out_dir: self.dir.path().join(out),
             env: EnvConfig::default(),
             metrics: MetricsConfig::default(),
+            render_all: false,
         }
     }
 
