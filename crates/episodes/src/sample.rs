@@ -156,8 +156,26 @@ pub(crate) fn footprint_distance(object: &Object, p: Vec3) -> f32 {
     dx.hypot(dz)
 }
 
+/// R2R-CE val_unseen's start-goal geodesic distance: mean and standard deviation (m).
+const R2R_MEAN_GEODESIC_M: f32 = 8.90;
+const R2R_STD_GEODESIC_M: f32 = 2.67;
+
+/// A target distance shaped like R2R-CE's: `lo` plus a gamma-distributed excess with R2R-CE's
+/// mean and spread (its shape is ((mean - lo) / std)^2, about 2 for `lo` = 5 m), drawn as a
+/// sum of exponentials so the stream stays our portable RNG's; the fractional part of the
+/// shape is rounded.
+fn target_distance_m(lo: f32, rng: &mut Rng) -> f32 {
+    let excess = (R2R_MEAN_GEODESIC_M - lo).max(0.5);
+    let shape = ((excess / R2R_STD_GEODESIC_M).powi(2)).round().max(1.0) as usize;
+    let scale = excess / shape as f32;
+    let sum: f32 = (0..shape)
+        .map(|_| -(1.0 - rng.next_f32()).ln() * scale)
+        .sum();
+    lo + sum
+}
+
 /// A start whose geodesic distance is in range, the one of several draws nearest a target
-/// distance drawn towards the middle of the range (R2R-CE's paths average about 9-10 m).
+/// distance drawn like R2R-CE's (see [`target_distance_m`]).
 fn start_for(
     grid: &NavGrid,
     field: &DistanceField,
@@ -165,9 +183,7 @@ fn start_for(
     rng: &mut Rng,
 ) -> Option<(Vec3, f32)> {
     let (lo, hi) = (cfg.min_geodesic_m, cfg.max_geodesic_m);
-    // The mean of two uniforms: a triangle peaking mid-range, clipped to the shorter paths
-    // houses give.
-    let target = lo + (hi - lo) * 0.5 * (rng.next_f32() + rng.next_f32()) * 0.55;
+    let target = target_distance_m(lo, rng).min(hi);
     (0..STARTS_PER_GOAL)
         .map(|_| grid.sample_navigable(rng))
         .map(|p| (p, field.distance(p)))
