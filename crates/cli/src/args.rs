@@ -163,7 +163,7 @@ pub struct RenderArgs {
     /// The agent's rotation as a quaternion x,y,z,w (Habitat's order).
     #[arg(long, allow_hyphen_values = true, default_value = "0,0,0,1")]
     pub rotation: String,
-    /// Directory for rgb.png, depth.png, semantic.png and semantic_color.png.
+    /// Directory for rgb.png, depth.png, semantic.png, semantic_color.png and instance.png.
     #[arg(long)]
     pub out: PathBuf,
     /// Image side in pixels.

@@ -86,6 +86,12 @@ fn render_writes_the_four_images() {
     assert!(depth.iter().any(|d| *d > 0), "something is in view");
     assert!(class.iter().all(|c| *c <= 40));
     assert!(out.join("rgb.png").exists() && out.join("semantic_color.png").exists());
+    let instance = read_png_u16(&out.join("instance.png"));
+    // Every pixel that shows a class shows an object instance, and only those.
+    assert!(class
+        .iter()
+        .zip(&instance)
+        .all(|(c, i)| (*c == 0) == (*i == 0)));
 }
 
 #[test]

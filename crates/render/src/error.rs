@@ -23,6 +23,11 @@ pub enum RenderError {
         source: png::EncodingError,
     },
     #[error(
+        "cannot write {}: instance id {instance} does not fit a 16-bit PNG",
+        path.display()
+    )]
+    InstanceTooLarge { path: PathBuf, instance: u32 },
+    #[error(
         "image for {} has {len} pixels but is said to be {width} x {height}",
         path.display()
     )]

@@ -28,5 +28,7 @@ pub use bvh::{Bvh, Hit};
 pub use camera::{Camera, CameraSpec};
 pub use error::RenderError;
 pub use frame::{Frame, Outputs};
-pub use png_out::{write_class_color_png, write_class_png, write_depth_png_mm, write_rgb_png};
+pub use png_out::{
+    write_class_color_png, write_class_png, write_depth_png_mm, write_instance_png, write_rgb_png,
+};
 pub use renderer::{RayHit, Renderer};

@@ -87,6 +87,39 @@ pub fn write_class_color_png(
 }
 
 /// Millimetres, rounded, saturating into `u16` (`as` maps NaN to 0 and clamps).
+/// Instance ids as a 16-bit grayscale PNG (value = instance id, 0 where nothing was hit).
+/// An id above 65,535 cannot be stored and is refused rather than wrapped.
+///
+/// ```
+/// let path = std::env::temp_dir().join(format!("sasra-doc-instance-{}.png", std::process::id()));
+/// sasra_render::write_instance_png(&path, 2, 1, &[0, 7]).unwrap();
+/// assert!(sasra_render::write_instance_png(&path, 1, 1, &[70_000]).is_err());
+/// ```
+pub fn write_instance_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    instance: &[u32],
+) -> Result<(), RenderError> {
+    check_len(path, width, height, instance.len())?;
+    let mut bytes = Vec::with_capacity(instance.len() * 2);
+    for &id in instance {
+        let v = u16::try_from(id).map_err(|_| RenderError::InstanceTooLarge {
+            path: path.to_path_buf(),
+            instance: id,
+        })?;
+        bytes.extend_from_slice(&v.to_be_bytes());
+    }
+    write_png(
+        path,
+        width,
+        height,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &bytes,
+    )
+}
+
 fn depth_mm(depth_m: f32) -> u16 {
     (depth_m * 1000.0).round() as u16
 }

@@ -3,8 +3,8 @@ use anyhow::{bail, Context, Result};
 use glam::Vec3;
 use sasra_nav::{NavConfig, NavGrid};
 use sasra_render::{
-    write_class_color_png, write_class_png, write_depth_png_mm, write_rgb_png, CameraSpec, Outputs,
-    Renderer,
+    write_class_color_png, write_class_png, write_depth_png_mm, write_instance_png, write_rgb_png,
+    CameraSpec, Outputs, Renderer,
 };
 use sasra_scene::{geom::quat_from_xyzw, Pose, Scene};
 
@@ -25,11 +25,18 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let (w, h) = (frame.width, frame.height);
-    let files = ["rgb.png", "depth.png", "semantic.png", "semantic_color.png"];
+    let files = [
+        "rgb.png",
+        "depth.png",
+        "semantic.png",
+        "semantic_color.png",
+        "instance.png",
+    ];
     write_rgb_png(&a.out.join(files[0]), w, h, &frame.rgb)?;
     write_depth_png_mm(&a.out.join(files[1]), w, h, &frame.depth_m)?;
     write_class_png(&a.out.join(files[2]), w, h, &frame.class)?;
     write_class_color_png(&a.out.join(files[3]), w, h, &frame.class)?;
+    write_instance_png(&a.out.join(files[4]), w, h, &frame.instance)?;
     for f in files {
         say!("wrote {}", a.out.join(f).display());
     }
