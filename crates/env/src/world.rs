@@ -21,10 +21,7 @@ impl World {
     /// Builds the renderer and the navigable space: from the generator's solids for a
     /// procedural house, from the triangles for an imported mesh.
     pub fn build(scene: Scene, cfg: &EnvConfig) -> Result<World, NavError> {
-        let grid = Arc::new(match &scene.house {
-            Some(house) => NavGrid::from_house(house, &cfg.nav)?,
-            None => NavGrid::from_mesh(&scene.mesh, &cfg.nav)?,
-        });
+        let grid = Arc::new(NavGrid::from_scene(&scene, &cfg.nav)?);
         let renderer = Renderer::new(&scene.mesh);
         Ok(World {
             scene,

@@ -2,10 +2,11 @@
 //! `cargo bench -p sasra-render --bench render` (plain timing through `sasra_render::bench`, no harness, so it
 //! needs no extra dependency). Prints one JSON line per configuration.
 
-use sasra_render::{bench, testscene, CameraSpec, Outputs};
+use sasra_render::{bench, testscene, CameraSpec, Outputs, Renderer};
 
 fn main() {
     let mesh = testscene::house();
+    let renderer = Renderer::new(&mesh);
     let poses = testscene::poses(30);
     let spec = CameraSpec::square(256);
     let min_seconds = std::env::var("BENCH_SECONDS")
@@ -22,7 +23,7 @@ fn main() {
             ("rgb+depth+semantic", Outputs::ALL),
             ("depth", Outputs::DEPTH),
         ] {
-            let r = pool.install(|| bench(&mesh, &poses, &spec, outputs, min_seconds));
+            let r = pool.install(|| bench(&renderer, &poses, &spec, outputs, min_seconds));
             println!(
                 "{{\"outputs\":\"{name}\",\"frames_per_s\":{:.1},\"best_frames_per_s\":{:.1},\"rays_per_s\":{:.0},\"width\":{},\"height\":{},\"threads\":{},\"triangles\":{}}}",
                 r.frames_per_s, r.best_frames_per_s, r.rays_per_s, r.width, r.height, r.threads, mesh.len()

@@ -1,7 +1,7 @@
 //! Throughput measurement for `sasra bench render` and the crate's bench target.
 
 use crate::{CameraSpec, Outputs, Renderer};
-use sasra_scene::{Mesh, Pose};
+use sasra_scene::Pose;
 use std::time::Instant;
 
 /// What [`bench()`] measured.
@@ -25,22 +25,21 @@ pub struct BenchReport {
 
 /// Renders `poses` over and over, one frame at a time (each frame's tiles in parallel, as one
 /// environment steps), for at least `min_seconds` after one warm-up pass, and reports the mean
-/// rate and that of the fastest pass. The BVH build is not timed.
+/// rate and that of the fastest pass. The renderer (its BVH) is built by the caller, untimed.
 ///
 /// ```
-/// use sasra_render::{bench, testscene, CameraSpec, Outputs};
-/// let (mesh, poses) = (testscene::house(), testscene::poses(2));
-/// let r = bench(&mesh, &poses, &CameraSpec::square(16), Outputs::DEPTH, 0.0);
+/// use sasra_render::{bench, testscene, CameraSpec, Outputs, Renderer};
+/// let (renderer, poses) = (Renderer::new(&testscene::house()), testscene::poses(2));
+/// let r = bench(&renderer, &poses, &CameraSpec::square(16), Outputs::DEPTH, 0.0);
 /// assert!(r.frames >= 2 && r.frames_per_s > 0.0);
 /// ```
 pub fn bench(
-    mesh: &Mesh,
+    renderer: &Renderer,
     poses: &[Pose],
     spec: &CameraSpec,
     outputs: Outputs,
     min_seconds: f64,
 ) -> BenchReport {
-    let renderer = Renderer::new(mesh);
     let pass = || {
         let start = Instant::now();
         for pose in poses {

@@ -43,18 +43,8 @@ pub fn write_depth_png_mm(
     depth_m: &[f32],
 ) -> Result<(), RenderError> {
     check_len(path, width, height, depth_m.len())?;
-    let bytes: Vec<u8> = depth_m
-        .iter()
-        .flat_map(|d| depth_mm(*d).to_be_bytes())
-        .collect();
-    write_png(
-        path,
-        width,
-        height,
-        png::ColorType::Grayscale,
-        png::BitDepth::Sixteen,
-        &bytes,
-    )
+    let values: Vec<u16> = depth_m.iter().map(|d| depth_mm(*d)).collect();
+    write_gray16(path, width, height, &values)
 }
 
 /// Writes the class image as 8-bit grayscale whose value is the mpcat40 id.
@@ -102,14 +92,21 @@ pub fn write_instance_png(
     instance: &[u32],
 ) -> Result<(), RenderError> {
     check_len(path, width, height, instance.len())?;
-    let mut bytes = Vec::with_capacity(instance.len() * 2);
-    for &id in instance {
-        let v = u16::try_from(id).map_err(|_| RenderError::InstanceTooLarge {
-            path: path.to_path_buf(),
-            instance: id,
-        })?;
-        bytes.extend_from_slice(&v.to_be_bytes());
-    }
+    let values = instance
+        .iter()
+        .map(|&id| {
+            u16::try_from(id).map_err(|_| RenderError::InstanceTooLarge {
+                path: path.to_path_buf(),
+                instance: id,
+            })
+        })
+        .collect::<Result<Vec<u16>, _>>()?;
+    write_gray16(path, width, height, &values)
+}
+
+/// 16-bit grayscale, big-endian as PNG stores it.
+fn write_gray16(path: &Path, width: u32, height: u32, values: &[u16]) -> Result<(), RenderError> {
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_be_bytes()).collect();
     write_png(
         path,
         width,

@@ -53,7 +53,7 @@ fn render(a: &BenchArgs, world: &World, rng: &mut Rng) -> serde_json::Value {
         Outputs::ALL
     };
     let spec = CameraSpec::square(a.size);
-    let r = sasra_render::bench(&world.scene.mesh, &poses, &spec, outputs, a.seconds);
+    let r = sasra_render::bench(&world.renderer, &poses, &spec, outputs, a.seconds);
     json!({
         "bench": "render",
         "outputs": if a.depth_only { "depth" } else { "rgb+depth+semantic" },

@@ -46,11 +46,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 /// Refuses a position off the navigable space, naming the nearest point that is on it.
 fn check_navigable(scene: &Scene, position: Vec3) -> Result<()> {
     let cfg = NavConfig::default();
-    let grid = match &scene.house {
-        Some(h) => NavGrid::from_house(h, &cfg),
-        None => NavGrid::from_mesh(&scene.mesh, &cfg),
-    }
-    .with_context(|| {
+    let grid = NavGrid::from_scene(scene, &cfg).with_context(|| {
         format!(
             "cannot build the navigable space of {}",
             scene.source.display()

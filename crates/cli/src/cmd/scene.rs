@@ -14,12 +14,13 @@ fn gen(seed: u64, out: &Path) -> Result<()> {
     let house = generate(seed, &GenConfig::default());
     let json = sasra_scene::save_house(&house, out)?;
     let glb = out.join("house.glb");
-    sasra_scene::io::export(&house.mesh(), &glb)?;
+    let mesh = house.mesh();
+    sasra_scene::io::export(&mesh, &glb)?;
     say!(
         "house {seed}: {} rooms, {} objects, {} triangles",
         house.rooms.len(),
         house.objects.len(),
-        house.mesh().len()
+        mesh.len()
     );
     say!("wrote {}", json.display());
     say!("wrote {}", glb.display());

@@ -12,6 +12,15 @@ use sasra_scene::{Mesh, Triangle};
 use std::collections::BTreeMap;
 
 impl NavGrid {
+    /// The navigable space of a scene: from the generator's solids when it is a procedural
+    /// house (exact), from its triangles otherwise.
+    pub fn from_scene(scene: &sasra_scene::Scene, cfg: &NavConfig) -> Result<NavGrid, NavError> {
+        match &scene.house {
+            Some(house) => NavGrid::from_house(house, cfg),
+            None => NavGrid::from_mesh(&scene.mesh, cfg),
+        }
+    }
+
     /// The navigable space of a labelled mesh (y up, metres, front faces counter-clockwise).
     /// The floor level is the lowest height holding at least half as much upward-facing area
     /// as the most common height, so a ceiling slab's top or a large table does not win.
