@@ -7,17 +7,22 @@
 //! - [`LearnedPolicy`] steps a model one action at a time (its recurrent state and decoder
 //!   history carried between steps) and [`LearnedAgent`] makes one per episode for
 //!   `sasra eval` ([`sasra_eval::AgentFactory`]).
+//! - [`LearnedBatchPolicy`] steps many episodes at once, one model call per step for all of
+//!   them, for `sasra eval --batch N` ([`sasra_eval::BatchAgentFactory`], which
+//!   [`LearnedAgent`] implements too).
 //! - [`collect_teacher_forcing`] walks the expert through episodes and records what the model
 //!   needs to imitate it; [`train`] runs teacher forcing and writes a checkpoint.
 //!
 //! This and `sasra-model` are the only crates that compile the tensor framework.
 
+mod batch;
 mod collect;
 mod error;
 mod observe;
 mod policy;
 mod train;
 
+pub use batch::LearnedBatchPolicy;
 pub use collect::{collect_episode, collect_teacher_forcing};
 pub use error::AgentError;
 pub use observe::{env_config_for, map_config_for, Observer};

@@ -16,11 +16,11 @@ pub const BACKBONES_FILE: &str = "backbones.safetensors";
 /// A model with its frozen backbones, ready to make one [`LearnedPolicy`] per episode.
 #[derive(Clone)]
 pub struct LearnedAgent {
-    model: Arc<Model>,
-    backbones: Arc<Backbones>,
-    cfg: ModelConfig,
-    map: MapConfig,
-    env: EnvConfig,
+    pub(crate) model: Arc<Model>,
+    pub(crate) backbones: Arc<Backbones>,
+    pub(crate) cfg: ModelConfig,
+    pub(crate) map: MapConfig,
+    pub(crate) env: EnvConfig,
     /// Where the weights came from, for the results' fingerprint.
     source: serde_json::Value,
 }
@@ -213,7 +213,7 @@ impl Policy for LearnedPolicy {
 }
 
 /// The index of the largest logit (the first of equals).
-fn argmax(logits: &[f32; 4]) -> usize {
+pub(crate) fn argmax(logits: &[f32; 4]) -> usize {
     (1..4).fold(0, |best, i| if logits[i] > logits[best] { i } else { best })
 }
 

@@ -1,4 +1,4 @@
-use crate::{Action, Env, EnvError, EpisodeSpec, Observations, SensorSet};
+use crate::{Action, Env, EnvError, EpisodeSpec, Observations, SensorSet, StepResult};
 use sasra_scene::Pose;
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +32,35 @@ pub struct EpisodeRecord {
     pub stopped: bool,
 }
 
+impl EpisodeRecord {
+    /// The record of an episode `env` was just reset to, `obs` being what reset returned.
+    pub fn begin(env: &Env, obs: &Observations) -> EpisodeRecord {
+        EpisodeRecord {
+            episode_id: env.episode().map_or(0, |e| e.episode_id),
+            poses: vec![obs.pose],
+            actions: Vec::new(),
+            expert_actions: Vec::new(),
+            distance_to_goal_m: vec![env.distance_to_goal_m().unwrap_or(f32::INFINITY)],
+            collisions: Vec::new(),
+            stopped: false,
+        }
+    }
+
+    /// Records `action`, taken where the expert would have done `expert_action`, and what
+    /// `env.step` answered (`step`); a finished step sets [`EpisodeRecord::stopped`].
+    pub fn push(&mut self, env: &Env, expert_action: Action, action: Action, step: &StepResult) {
+        self.expert_actions.push(expert_action);
+        self.actions.push(action);
+        self.collisions.push(step.collided);
+        self.poses.push(step.observations.pose);
+        self.distance_to_goal_m
+            .push(env.distance_to_goal_m().unwrap_or(f32::INFINITY));
+        if step.done {
+            self.stopped = action == Action::Stop;
+        }
+    }
+}
+
 /// Runs `policy` on `episode` until it stops or reaches the action cap.
 pub fn rollout(
     env: &mut Env,
@@ -41,29 +70,15 @@ pub fn rollout(
     env.set_sensors(policy.sensors());
     policy.reset(episode);
     let mut obs = env.reset(episode)?;
-    let mut rec = EpisodeRecord {
-        episode_id: episode.episode_id,
-        poses: vec![obs.pose],
-        actions: Vec::new(),
-        expert_actions: Vec::new(),
-        distance_to_goal_m: vec![env.distance_to_goal_m().unwrap_or(f32::INFINITY)],
-        collisions: Vec::new(),
-        stopped: false,
-    };
+    let mut rec = EpisodeRecord::begin(env, &obs);
     loop {
         let action = policy.act(&obs);
-        rec.expert_actions.push(obs.expert_action);
         let step = env.step(action)?;
-        rec.actions.push(action);
-        rec.collisions.push(step.collided);
-        rec.poses.push(step.observations.pose);
-        rec.distance_to_goal_m
-            .push(env.distance_to_goal_m().unwrap_or(f32::INFINITY));
-        obs = step.observations;
+        rec.push(env, obs.expert_action, action, &step);
         if step.done {
-            rec.stopped = action == Action::Stop;
             return Ok(rec);
         }
+        obs = step.observations;
     }
 }
 

@@ -55,6 +55,9 @@ pub enum EvalError {
     /// A (learned) agent that could not be made.
     #[error("agent {name}: {problem}")]
     Agent { name: String, problem: String },
+    /// A batch size that holds no episode.
+    #[error("batch size {batch}: a batch holds at least one episode")]
+    BatchSize { batch: usize },
     /// The output directory holds a run with other options.
     #[error(
         "{} holds a run with other options ({stored}); this run asks for {requested}. \

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use sasra_data::{read_dataset, read_ground_truth, resolve_scene_existing, DataError};
 use sasra_data::{GroundTruth, GroundTruthMap};
-use sasra_env::{rollout, Env, EnvConfig, EpisodeSpec, SensorSet, World};
+use sasra_env::{rollout, Env, EnvConfig, EpisodeRecord, EpisodeSpec, SensorSet, World};
 use sasra_metrics::{aggregate, episode_metrics, Aggregate, EpisodeTrace, MetricsConfig};
 use sasra_scene::Scene;
 use std::collections::{BTreeMap, BTreeSet};
@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use crate::output::{predictions, write_finals, EpisodeLine};
-use crate::resume::{self, Fingerprint, Finished};
+use crate::resume::{self, Fingerprint, Finished, Journal};
 use crate::{episode_spec, AgentFactory, EvalError};
 
 /// What to evaluate and where the results go.
@@ -52,17 +52,7 @@ pub fn evaluate(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Aggregate, EvalError> {
     let (specs, gt, gt_file) = load_split(opts)?;
-    let fp = Fingerprint {
-        split_file: opts.split_file.clone(),
-        gt_file,
-        agent: opts.agent.identity(),
-        seed: opts.seed,
-        env: opts.env.clone(),
-        metrics: opts.metrics,
-    };
-    let (mut done, journal) = resume::open(&opts.out_dir, &fp)?;
-    let in_split: BTreeSet<u64> = specs.iter().map(|s| s.episode_id).collect();
-    done.retain(|id, _| in_split.contains(id));
+    let (mut done, journal) = open_journal(opts, &specs, gt_file, opts.agent.identity())?;
     let pending: Vec<&EpisodeSpec> = specs
         .iter()
         .filter(|s| !done.contains_key(&s.episode_id))
@@ -83,9 +73,31 @@ pub fn evaluate(
     finish(opts, done)
 }
 
-type Split = (Vec<EpisodeSpec>, GroundTruthMap, PathBuf);
+pub(crate) type Split = (Vec<EpisodeSpec>, GroundTruthMap, PathBuf);
 
-fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
+/// Opens the journal of `opts.out_dir` under the fingerprint of these options with `agent` as
+/// the agent's identity, and keeps the finished episodes that are in the split.
+pub(crate) fn open_journal(
+    opts: &EvalOptions,
+    specs: &[EpisodeSpec],
+    gt_file: PathBuf,
+    agent: serde_json::Value,
+) -> Result<(BTreeMap<u64, Finished>, Journal), EvalError> {
+    let fp = Fingerprint {
+        split_file: opts.split_file.clone(),
+        gt_file,
+        agent,
+        seed: opts.seed,
+        env: opts.env.clone(),
+        metrics: opts.metrics,
+    };
+    let (mut done, journal) = resume::open(&opts.out_dir, &fp)?;
+    let in_split: BTreeSet<u64> = specs.iter().map(|s| s.episode_id).collect();
+    done.retain(|id, _| in_split.contains(id));
+    Ok((done, journal))
+}
+
+pub(crate) fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
     let dataset = read_dataset(&opts.split_file)?;
     if dataset.episodes.is_empty() {
         return Err(EvalError::NoEpisodes {
@@ -179,6 +191,16 @@ fn run_episode(
     };
     let record = rollout(&mut env, agent.as_mut(), spec)
         .map_err(|source| EvalError::Env { episode_id, source })?;
+    score(&record, gt, opts)
+}
+
+/// An episode's metrics and predictions from its record.
+pub(crate) fn score(
+    record: &EpisodeRecord,
+    gt: &GroundTruth,
+    opts: &EvalOptions,
+) -> Result<Finished, EvalError> {
+    let episode_id = record.episode_id;
     let trace = EpisodeTrace {
         positions: record
             .poses
@@ -196,13 +218,16 @@ fn run_episode(
     let metrics = episode_metrics(&trace, &gt.locations, d0, &opts.metrics)
         .map_err(|source| EvalError::Metrics { episode_id, source })?;
     Ok(Finished {
-        episode: EpisodeLine::new(episode_id, &metrics, &record),
-        predictions: predictions(&record),
+        episode: EpisodeLine::new(episode_id, &metrics, record),
+        predictions: predictions(record),
     })
 }
 
 /// Aggregates in episode-id order and writes the final files.
-fn finish(opts: &EvalOptions, done: BTreeMap<u64, Finished>) -> Result<Aggregate, EvalError> {
+pub(crate) fn finish(
+    opts: &EvalOptions,
+    done: BTreeMap<u64, Finished>,
+) -> Result<Aggregate, EvalError> {
     let ordered: Vec<_> = done
         .into_values()
         .map(|f| (f.episode, f.predictions))

@@ -4,9 +4,13 @@
 //! predictions (`predictions.json`). A killed run resumes from its journal and ends with the
 //! same bytes as an uninterrupted one (SPEC sections 8 and 10).
 //!
-//! Nothing here depends on a model: learned agents come in through [`sasra_env::Policy`].
+//! Nothing here depends on a model: learned agents come in through [`sasra_env::Policy`]
+//! ([`evaluate`], one episode per agent) or [`BatchPolicy`] ([`evaluate_batched`], many
+//! episodes side by side, one call of the agent per step for all of them).
 
 mod agents;
+mod batch;
+mod batched;
 mod error;
 mod evaluate;
 mod output;
@@ -17,6 +21,8 @@ pub use agents::{
     AgentFactory, AgentKind, ForwardAgent, OracleAgent, RandomAgent, FORWARD_STEPS, MAX_TURNS,
     RANDOM_ACTION_PROBS,
 };
+pub use batch::{BatchAgentFactory, BatchPolicy, PolicyBatch};
+pub use batched::evaluate_batched;
 pub use error::EvalError;
 pub use evaluate::{evaluate, load_worlds, EvalOptions};
 pub use output::{

@@ -68,6 +68,83 @@ impl RolloutState {
     pub fn steps(&self) -> usize {
         self.t
     }
+
+    /// Keeps only the agents at `rows` (indices among the current agents, strictly
+    /// ascending): the others have finished. Every tensor of the state (the encoded
+    /// instructions, the recurrent state, the decoder's cache) keeps those rows, so the kept
+    /// agents step on as if the others were still there.
+    ///
+    /// # Errors
+    /// `rows` empty, not ascending, or naming an agent the state does not hold.
+    pub fn retain(&mut self, rows: &[usize]) -> Result<(), ModelError> {
+        check_rows(rows, self.agents)?;
+        if rows.len() == self.agents {
+            return Ok(());
+        }
+        let ids: Vec<i64> = rows.iter().map(|&r| r as i64).collect();
+        let idx = |device: &Device| {
+            Tensor::<1, Int>::from_data(TensorData::new(ids.clone(), [ids.len()]), device)
+        };
+        match &mut self.inner {
+            Rollout::Sasra {
+                v,
+                v_pad,
+                hidden,
+                cache,
+            } => {
+                let idx = idx(&v.device());
+                *v = v.clone().select(0, idx.clone());
+                *v_pad = v_pad.clone().select(0, idx.clone());
+                *hidden = hidden.clone().select(0, idx.clone());
+                cache.select(&idx);
+            }
+            Rollout::Seq2Seq {
+                instruction,
+                hidden,
+            } => {
+                let idx = idx(&instruction.device());
+                *instruction = instruction.clone().select(0, idx.clone());
+                if let Some(h) = hidden {
+                    *h = h.clone().select(0, idx);
+                }
+            }
+            Rollout::Cma {
+                words,
+                words_pad,
+                hidden,
+            } => {
+                let idx = idx(&words.device());
+                *words = words.clone().select(0, idx.clone());
+                *words_pad = words_pad.clone().select(0, idx.clone());
+                if let Some((h1, h2)) = hidden {
+                    *h1 = h1.clone().select(0, idx.clone());
+                    *h2 = h2.clone().select(0, idx);
+                }
+            }
+        }
+        self.agents = rows.len();
+        Ok(())
+    }
+}
+
+/// `rows` is a non-empty, strictly ascending list of indices below `agents`.
+fn check_rows(rows: &[usize], agents: usize) -> Result<(), ModelError> {
+    if rows.is_empty() {
+        return Err(ModelError::input("rows", "no agents to keep"));
+    }
+    if rows.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(ModelError::input(
+            "rows",
+            format!("{rows:?} is not strictly ascending"),
+        ));
+    }
+    match rows.last() {
+        Some(&last) if last >= agents => Err(ModelError::input(
+            "rows",
+            format!("agent {last} of a state of {agents} agents"),
+        )),
+        _ => Ok(()),
+    }
 }
 
 impl Model {
@@ -88,7 +165,32 @@ impl Model {
             model.freeze_embedding()
         } else {
             model
-        })
+        }
+        .with_stable_ids())
+    }
+
+    /// Gives every parameter an id derived from its path (FNV-1a of `sasra.slam_t.…`) instead of
+    /// burn's random one, so that an optimizer state saved by one process ([`crate::Trainer`]'s
+    /// `save_optimizer`) finds its parameters in a model built by another.
+    fn with_stable_ids(self) -> Self {
+        struct StableIds(Vec<String>);
+        impl burn::module::ModuleMapper for StableIds {
+            fn enter_module(&mut self, name: &str, _container_type: &str) {
+                self.0.push(name.to_owned());
+            }
+            fn exit_module(&mut self, _name: &str, _container_type: &str) {
+                self.0.pop();
+            }
+            fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+                let path = self.0.join(".");
+                let id = path.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+                    (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                });
+                let (_, value, mapper) = param.consume();
+                Param::from_mapped_value(burn::module::ParamId::from(id), value, mapper)
+            }
+        }
+        self.map(&mut StableIds(Vec::new()))
     }
 
     /// The resolved config.
@@ -148,14 +250,16 @@ impl Model {
             TensorData::new(table.values.clone(), [table.rows, table.dim]),
             &device,
         );
-        Ok(self.map_embedding(|mut e| {
-            e.weight = Param::from_tensor(weight);
-            if freeze {
-                e.no_grad()
-            } else {
-                e
-            }
-        }))
+        Ok(self
+            .map_embedding(|mut e| {
+                e.weight = Param::from_tensor(weight);
+                if freeze {
+                    e.no_grad()
+                } else {
+                    e
+                }
+            })
+            .with_stable_ids())
     }
 
     /// Parameters the optimizer updates (a frozen word-embedding table excluded).
@@ -260,7 +364,15 @@ impl Model {
                 _,
                 _,
             ) => {
-                let ve = net.fuse(rgb, depth, maps, v.clone(), v_pad.clone());
+                let ve = in_chunks(n, cfg.branch_chunk, |s, len| {
+                    net.fuse(
+                        rgb.clone().narrow(0, s, len),
+                        depth.clone().narrow(0, s, len),
+                        maps.clone().map(|m| m.narrow(0, s, len)),
+                        v.clone().narrow(0, s, len),
+                        v_pad.clone().narrow(0, s, len),
+                    )
+                });
                 net.decoder
                     .step(ve.unsqueeze_dim::<3>(1), prev, hidden, t, cache, v_pad)
             }
@@ -273,7 +385,14 @@ impl Model {
                 Some(net),
                 _,
             ) => {
-                let visual = net.visual(rgb, depth, maps).unsqueeze_dim::<3>(1);
+                let visual = in_chunks(n, cfg.branch_chunk, |s, len| {
+                    net.visual(
+                        rgb.clone().narrow(0, s, len),
+                        depth.clone().narrow(0, s, len),
+                        maps.clone().map(|m| m.narrow(0, s, len)),
+                    )
+                })
+                .unsqueeze_dim::<3>(1);
                 let (logits, h) = net.decode(instruction.clone(), visual, prev, hidden.take());
                 *hidden = Some(flatten_step(h));
                 flatten_step(logits)
@@ -288,7 +407,14 @@ impl Model {
                 _,
                 Some(net),
             ) => {
-                let visual = net.visual(rgb, depth, maps).unsqueeze_dim::<3>(1);
+                let visual = in_chunks(n, cfg.branch_chunk, |s, len| {
+                    net.visual(
+                        rgb.clone().narrow(0, s, len),
+                        depth.clone().narrow(0, s, len),
+                        maps.clone().map(|m| m.narrow(0, s, len)),
+                    )
+                })
+                .unsqueeze_dim::<3>(1);
                 let (logits, h1, h2) = net.decode(
                     words.clone(),
                     words_pad.clone(),
@@ -391,6 +517,22 @@ impl Model {
         let flat = Tensor::cat(parts, 0);
         scatter_steps(flat, &batch.lengths, batch.steps)
     }
+}
+
+/// `f(start, len)` over the agents `0..n` in chunks of `chunk`, concatenated along the batch:
+/// the state-independent branches of a step, run as training runs them (`branch_chunk`
+/// samples at a time), so a large batch's attention scores over the 400 map tokens stay
+/// small enough for the heap rather than being mapped fresh from the kernel at every step.
+fn in_chunks(n: usize, chunk: usize, f: impl Fn(usize, usize) -> Tensor<2>) -> Tensor<2> {
+    let chunk = chunk.max(1);
+    if n <= chunk {
+        return f(0, n);
+    }
+    let parts = (0..n)
+        .step_by(chunk)
+        .map(|start| f(start, chunk.min(n - start)))
+        .collect();
+    Tensor::cat(parts, 0)
 }
 
 /// `[valid, E]` (episode-major valid steps) -> `[B, T, E]` with zeros in the padding.

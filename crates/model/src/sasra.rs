@@ -196,6 +196,22 @@ pub struct DecoderCache {
     pub memory_values: Vec<Tensor<4>>,
 }
 
+impl DecoderCache {
+    /// Keeps the rows `idx` (agents) of every cached tensor, in that order.
+    pub fn select(&mut self, idx: &Tensor<1, Int>) {
+        for tensors in [
+            &mut self.self_keys,
+            &mut self.self_values,
+            &mut self.memory_keys,
+            &mut self.memory_values,
+        ] {
+            for t in tensors.iter_mut() {
+                *t = t.clone().select(0, idx.clone());
+            }
+        }
+    }
+}
+
 impl HybridActionDecoder {
     /// Builds the block for a `V_e` of `fused` features.
     pub fn new(cfg: &ModelConfig, fused: usize, device: &Device) -> Self {
