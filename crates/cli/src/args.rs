@@ -41,9 +41,10 @@ pub enum Command {
     /// Generate, read, check, summarise and convert VLN-CE episode files.
     #[command(subcommand)]
     Data(DataCommand),
-    /// Train a model by teacher forcing on the first episodes of a split; writes
-    /// checkpoint.safetensors, config.json, backbones.safetensors and train_log.jsonl.
-    Train(TrainArgs),
+    /// Train a model by the paper's protocol (teacher forcing with early stopping on val_seen,
+    /// then DAgger) into a run directory that resumes when re-run; or, with --split and
+    /// --iterations, a fixed number of teacher-forcing iterations (a quick memorisation check).
+    Train(Box<TrainArgs>),
     /// Measure the renderer, the geodesic queries, the expert, the semantic map or a training
     /// iteration; prints one JSON line.
     Bench(BenchArgs),
@@ -51,7 +52,32 @@ pub enum Command {
 
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra train --model sasra --preset tiny --split bench/train --scenes bench/scenes --out runs/sasra --episodes 4 --iterations 300\n  sasra eval --agent sasra --checkpoint runs/sasra/checkpoint.safetensors --split bench/train --scenes bench/scenes --out runs/sasra/eval"
+    after_help = "The protocol (SPEC section 9; the paper's section 4), with --bench:
+  1. collect: the expert walks every training episode; each step's frozen-backbone features
+     (fp16), map tokens (bit-packed), previous action and the expert's label go into
+     <out>/store.redb, committed 16 trajectories at a time;
+  2. teacher forcing: epochs over the store (batches of whole episodes, a seeded order), Adam
+     with a triangular cyclical LR between --min-lr and --max-lr (one cycle every
+     --lr-cycle-epochs); after each epoch the model is evaluated greedily on val_seen; `best`
+     keeps the best SPL (SR breaks ties); stops after --patience epochs without a better one
+     or at --max-epochs;
+  3. DAgger (--regime tf-dagger): from teacher forcing's best, round n = 1..--dagger-rounds
+     collects trajectories that execute the expert's action with probability
+     --dagger-beta^n and otherwise one sampled from the current policy (labels: always the
+     expert's), adds them to the store, and trains --dagger-epochs epochs over all of it.
+Re-running the same command on the same --out resumes it (a killed run loses only the unit of
+work in flight and ends with the same bytes); a different option is refused, naming it.
+
+Run directory: run.json (the resolved configuration), state.json, results.json (per-epoch
+loss and validation, best epoch), log.jsonl (every iteration), store.redb,
+checkpoints/epoch_NNN/, best and last (links to checkpoints), val/epoch_NNN/ (VLN-CE stats).
+
+Examples:
+  sasra data gen --preset tiny --seed 0 --out bench
+  sasra train --bench bench --model sasra --preset tiny --out runs/sasra
+  sasra eval --agent sasra --checkpoint runs/sasra/best/checkpoint.safetensors --split bench/val_unseen --scenes bench/scenes --out runs/sasra/val_unseen
+  sasra train --bench bench --model sasra --preset quick --regime tf --train-episodes 500 --val-episodes 100 --out runs/q
+  sasra train --model sasra --preset tiny --split bench/train --scenes bench/scenes --out runs/memo --episodes 2 --iterations 100 --lr 3e-3"
 )]
 pub struct TrainArgs {
     /// The model: sasra, seq2seq, cma, seq2seq-sm or cma-sm.
@@ -63,34 +89,85 @@ pub struct TrainArgs {
     /// Model sizes: tiny (tests), quick (CPU, hidden 128) or paper (hidden 512).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,
-    /// A split directory (holding `<name>.json.gz`) or its `{split}.json.gz`.
-    #[arg(long)]
-    pub split: PathBuf,
-    /// The directory that episode `scene_id`s are relative to.
-    #[arg(long)]
-    pub scenes: PathBuf,
-    /// Directory for the checkpoint, its config and the loss log.
+    /// The run directory (created; an existing one is resumed).
     #[arg(long)]
     pub out: PathBuf,
-    /// Train on the first N episodes of the split (default: all).
-    #[arg(long)]
-    pub episodes: Option<usize>,
-    /// Training iterations (one batch of whole episodes each).
-    #[arg(long, default_value_t = 200)]
-    pub iterations: usize,
-    /// Whole episodes per iteration (VLN-CE: 5).
-    #[arg(long, default_value_t = 5)]
-    pub batch_size: usize,
-    /// Adam's learning rate (VLN-CE: 2.5e-4).
-    #[arg(long, default_value_t = 2.5e-4)]
-    pub lr: f64,
-    /// Seed of the weights (model and backbones) and of the batch order.
+    /// Seed of the weights (model and backbones), the subsets, the data order and the DAgger
+    /// mix.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// VLN-CE's GloVe-50d table (R2R_VLNCE_v1-3_preprocessed/embeddings.json.gz), loaded and
     /// frozen as VLN-CE does (default: learned word embeddings).
     #[arg(long)]
     pub embeddings: Option<PathBuf>,
+    /// Whole episodes per training step (VLN-CE: 5).
+    #[arg(long, default_value_t = 5)]
+    pub batch_size: usize,
+
+    /// The protocol: a benchmark directory with train/, val_seen/ and scenes/.
+    #[arg(long, conflicts_with_all = ["split", "iterations"])]
+    pub bench: Option<PathBuf>,
+    /// tf-dagger (teacher forcing, then DAgger from its best), tf, or dagger (from --from).
+    #[arg(long, default_value = "tf-dagger")]
+    pub regime: String,
+    /// The checkpoint (`.../checkpoint.safetensors`) that --regime dagger starts from.
+    #[arg(long = "from")]
+    pub from: Option<PathBuf>,
+    /// Teacher forcing: at most this many epochs (paper: 20).
+    #[arg(long, default_value_t = 20)]
+    pub max_epochs: usize,
+    /// Teacher forcing stops after this many epochs without a better val_seen SPL.
+    #[arg(long, default_value_t = 4)]
+    pub patience: usize,
+    /// The cyclical LR's low end (paper: 2e-6).
+    #[arg(long, default_value_t = 2e-6)]
+    pub min_lr: f64,
+    /// The cyclical LR's high end (paper: 1e-4).
+    #[arg(long, default_value_t = 1e-4)]
+    pub max_lr: f64,
+    /// Epochs per whole LR cycle (low, high, low).
+    #[arg(long, default_value_t = 4.0)]
+    pub lr_cycle_epochs: f64,
+    /// Clip each parameter's gradient to this L2 norm (0 disables clipping).
+    #[arg(long, default_value_t = 1.0)]
+    pub grad_clip: f32,
+    /// DAgger rounds (paper: 3).
+    #[arg(long, default_value_t = 3)]
+    pub dagger_rounds: usize,
+    /// Round n executes the expert's action with probability beta^n (paper: 0.75).
+    #[arg(long, default_value_t = 0.75)]
+    pub dagger_beta: f64,
+    /// Epochs over the aggregated store per DAgger round (paper: 4).
+    #[arg(long, default_value_t = 4)]
+    pub dagger_epochs: usize,
+    /// Episodes collected per DAgger round, a seeded draw (default: every training episode).
+    #[arg(long)]
+    pub dagger_episodes: Option<usize>,
+    /// Train on a seeded subset of this many train episodes (default: all).
+    #[arg(long)]
+    pub train_episodes: Option<usize>,
+    /// Validate on a seeded subset of this many val_seen episodes (default: all).
+    #[arg(long)]
+    pub val_episodes: Option<usize>,
+    /// Episodes stepped together by validation.
+    #[arg(long, default_value_t = 16)]
+    pub eval_batch: usize,
+
+    /// Fixed-iteration mode: a split directory (holding `<name>.json.gz`) or its file.
+    #[arg(long, requires_all = ["scenes", "iterations"])]
+    pub split: Option<PathBuf>,
+    /// Fixed-iteration mode: the directory that episode `scene_id`s are relative to.
+    #[arg(long)]
+    pub scenes: Option<PathBuf>,
+    /// Fixed-iteration mode: train on the first N episodes of the split (default: all).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Fixed-iteration mode: training iterations (one batch of whole episodes each).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Fixed-iteration mode: Adam's constant learning rate (VLN-CE: 2.5e-4).
+    #[arg(long, default_value_t = 2.5e-4)]
+    pub lr: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -105,7 +182,7 @@ pub enum ModelPresetArg {
 
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra eval --agent oracle --split bench/val_unseen --scenes bench/scenes --out runs/oracle"
+    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra eval --agent oracle --split bench/val_unseen --scenes bench/scenes --out runs/oracle\n  sasra eval --agent sasra --checkpoint runs/sasra/checkpoint.safetensors --split bench/val_unseen --scenes bench/scenes --out runs/sasra/eval --batch 16"
 )]
 pub struct EvalArgs {
     /// The agent: random, forward (VLN-CE's hand-crafted agent), oracle (the expert), or a
@@ -133,6 +210,14 @@ pub struct EvalArgs {
     /// the results are the same, the time is what evaluation with rendering on costs.
     #[arg(long)]
     pub render: bool,
+    /// Episodes a learned --agent runs side by side (default 16): the split's episodes in
+    /// waves of N, in file order; each step renders the running episodes in parallel and calls
+    /// the model once for all of them; finished episodes leave the batch. Batched arithmetic
+    /// rounds differently, so results may depend on N: it is recorded in eval_config.json and
+    /// a run resumes only with the same N. --batch 1 steps one episode at a time. Not for the
+    /// blind agents.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub batch: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -202,6 +202,8 @@ fn learned_agent_errors_are_clear() {
         &d("none"),
         "--out",
         &d("bad"),
+        "--iterations",
+        "1",
     ]);
     assert!(err.contains("none"), "{err}");
     let err = sasra_fails(&[
@@ -216,6 +218,8 @@ fn learned_agent_errors_are_clear() {
         &d("none"),
         "--out",
         &d("bad"),
+        "--iterations",
+        "1",
     ]);
     assert!(err.contains("ablation") || err.contains("no-sm"), "{err}");
     let err = sasra_fails(&["bench", "train", "--preset", "tiny", "somewhere"]);

@@ -157,6 +157,36 @@ fn bad_input_is_a_clear_error_not_a_panic() {
 }
 
 #[test]
+fn eval_batch_is_for_learned_agents_and_at_least_one() {
+    let dir = temp_dir("eval_batch");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    let eval = |agent: &str, batch: &str| {
+        sasra_fails(&[
+            "eval",
+            "--agent",
+            agent,
+            "--split",
+            &d("none"),
+            "--scenes",
+            &d("none"),
+            "--out",
+            &d("o"),
+            "--batch",
+            batch,
+        ])
+    };
+    let err = eval("random", "4");
+    assert!(err.contains("--batch is for learned agents"), "{err}");
+    let err = eval("sasra", "0");
+    assert!(err.contains("--batch") && err.contains('0'), "{err}");
+    let help = sasra(&["eval", "--help"]);
+    assert!(
+        help.contains("--batch") && help.contains("side by side"),
+        "{help}"
+    );
+}
+
+#[test]
 fn bench_prints_one_json_line_each() {
     let dir = temp_dir("bench");
     let house = dir.join("house");

@@ -5,6 +5,7 @@ use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::Tensor;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 use crate::data::{EpisodeBatch, EpisodeData};
 use crate::loss::inflection_loss;
@@ -78,6 +79,7 @@ pub struct Trainer {
     optim: ModuleOptimizer,
     cfg: TrainerConfig,
     iteration: usize,
+    lr_override: Option<f64>,
 }
 
 impl std::fmt::Debug for Trainer {
@@ -130,6 +132,7 @@ impl Trainer {
             optim: adam.init(),
             cfg,
             iteration: 0,
+            lr_override: None,
         })
     }
 
@@ -150,7 +153,97 @@ impl Trainer {
 
     /// The LR of the next iteration.
     pub fn lr(&self) -> f64 {
-        self.cfg.schedule.lr(self.cfg.lr, self.iteration)
+        self.lr_override
+            .unwrap_or_else(|| self.cfg.schedule.lr(self.cfg.lr, self.iteration))
+    }
+
+    /// Sets the LR of the following iterations, overriding the schedule (a protocol that
+    /// measures its schedule in epochs sets it before each step); `None` returns to the
+    /// schedule.
+    pub fn set_lr(&mut self, lr: Option<f64>) {
+        self.lr_override = lr;
+    }
+
+    /// Sets the count of iterations done (a resumed run continues its count).
+    pub fn set_iteration(&mut self, iteration: usize) {
+        self.iteration = iteration;
+    }
+
+    /// Adam's state (moments and step counts per parameter), written atomically to `path`: a
+    /// manifest of the model's parameters (path and shape) and burn's burnpack bytes.
+    /// Parameter ids are derived from parameter paths, so a model built by another process from
+    /// the same config finds its state again ([`Trainer::load_optimizer`]).
+    ///
+    /// # Errors
+    /// The state could not be serialised or the file written.
+    pub fn save_optimizer(&self, path: &Path) -> Result<(), ModelError> {
+        let state = self
+            .optim
+            .into_bytes()
+            .map_err(|e| ModelError::Checkpoint {
+                path: path.to_path_buf(),
+                message: format!("optimizer state: {e}"),
+            })?;
+        let manifest = serde_json::to_vec(&param_manifest(&self.model)).unwrap_or_default();
+        let mut bytes = Vec::with_capacity(OPTIM_MAGIC.len() + 8 + manifest.len() + state.len());
+        bytes.extend_from_slice(OPTIM_MAGIC);
+        bytes.extend_from_slice(&(manifest.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&manifest);
+        bytes.extend_from_slice(&state[..]);
+        let io = |source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let tmp = crate::checkpoint::temp_beside(path);
+        std::fs::write(&tmp, &bytes).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// Restores Adam's state saved by [`Trainer::save_optimizer`] for this same model (every
+    /// parameter path and shape as saved).
+    ///
+    /// # Errors
+    /// A missing, truncated or foreign file, or one saved for another model, naming it.
+    pub fn load_optimizer(&mut self, path: &Path) -> Result<(), ModelError> {
+        let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let fail = |message: String| ModelError::Checkpoint {
+            path: path.to_path_buf(),
+            message,
+        };
+        let rest = bytes
+            .strip_prefix(OPTIM_MAGIC)
+            .ok_or_else(|| fail("not an optimizer state written by sasra".into()))?;
+        let len = rest
+            .get(..8)
+            .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()) as usize)
+            .ok_or_else(|| fail("truncated header".into()))?;
+        let manifest = rest
+            .get(8..8usize.saturating_add(len))
+            .ok_or_else(|| fail("truncated manifest".into()))?;
+        let saved: Vec<String> =
+            serde_json::from_slice(manifest).map_err(|e| fail(format!("manifest: {e}")))?;
+        let ours = param_manifest(&self.model);
+        if let Some((a, b)) = saved.iter().zip(&ours).find(|(a, b)| a != b) {
+            return Err(fail(format!(
+                "saved for parameter {a}, this model has {b} there: the state of another model"
+            )));
+        }
+        if saved.len() != ours.len() {
+            return Err(fail(format!(
+                "saved for {} parameters, this model has {}: the state of another model",
+                saved.len(),
+                ours.len()
+            )));
+        }
+        let state = burn::tensor::Bytes::from_bytes_vec(rest[8 + len..].to_vec());
+        let record = burn::optim::OptimizerRecord::from_bytes(state)
+            .map_err(|e| fail(format!("optimizer state: {e}")))?;
+        let optim = std::mem::replace(&mut self.optim, AdamConfig::new().init());
+        self.optim = optim.load_record(record);
+        Ok(())
     }
 
     /// The loss of a batch without training on it.
@@ -236,6 +329,36 @@ impl Trainer {
         self.iteration += 1;
         Ok(value)
     }
+}
+
+/// The first bytes of an optimizer state file.
+const OPTIM_MAGIC: &[u8; 9] = b"SASRAOPT\x01";
+
+/// `path [shape]` of every float parameter of `model`, in visiting order.
+fn param_manifest(model: &Model) -> Vec<String> {
+    struct Paths {
+        at: Vec<String>,
+        out: Vec<String>,
+    }
+    impl ModuleVisitor for Paths {
+        fn enter_module(&mut self, name: &str, _container_type: &str) {
+            self.at.push(name.to_owned());
+        }
+        fn exit_module(&mut self, _name: &str, _container_type: &str) {
+            self.at.pop();
+        }
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let shape = param.val().shape();
+            self.out
+                .push(format!("{} {:?}", self.at.join("."), shape.as_slice()));
+        }
+    }
+    let mut p = Paths {
+        at: Vec::new(),
+        out: Vec::new(),
+    };
+    model.visit(&mut p);
+    p.out
 }
 
 /// How many parts [`Trainer::train_step`] cuts a batch into (one per core of the machine we

@@ -97,3 +97,68 @@ fn a_plain_model_is_put_into_training_and_a_plain_device_refused() {
     let err = Trainer::new(&cfg, Default::default(), &backend::cpu(), 1).unwrap_err();
     assert!(err.to_string().contains("autodiff"), "{err}");
 }
+
+/// A run stopped after two steps and resumed in a fresh trainer from the checkpoint and Adam's
+/// saved state takes the same third step, bit for bit, as one that never stopped; without the
+/// optimizer state it would not (Adam's moments and step count matter).
+#[test]
+fn a_trainer_resumed_from_its_checkpoint_and_optimizer_state_continues_exactly() {
+    let cfg = tiny(ModelKind::Sasra);
+    let eps = batch(&cfg);
+    let tcfg = sasra_model::TrainerConfig {
+        lr: 1e-3,
+        ..Default::default()
+    };
+    let mut straight = Trainer::new(&cfg, tcfg.clone(), &backend::train_device(), 3).unwrap();
+    for _ in 0..3 {
+        straight.train_step(&eps).unwrap();
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = Trainer::new(&cfg, tcfg.clone(), &backend::train_device(), 3).unwrap();
+    for _ in 0..2 {
+        first.train_step(&eps).unwrap();
+    }
+    let weights_file =
+        sasra_model::save_checkpoint(dir.path(), &first.inference_model(), &cfg).unwrap();
+    let optim = dir.path().join("optimizer.bpk");
+    first.save_optimizer(&optim).unwrap();
+    drop(first);
+
+    let resume = |with_optimizer: bool| {
+        let (model, _) =
+            sasra_model::load_checkpoint_on(&weights_file, &backend::train_device()).unwrap();
+        let mut t = Trainer::from_model(model, tcfg.clone()).unwrap();
+        if with_optimizer {
+            t.load_optimizer(&optim).unwrap();
+        }
+        t.set_iteration(2);
+        t.train_step(&eps).unwrap();
+        weights(&t)
+    };
+    assert!(
+        resume(true) == weights(&straight),
+        "the resumed step differs"
+    );
+    assert!(
+        resume(false) != weights(&straight),
+        "the optimizer state made no difference"
+    );
+
+    // A truncated or foreign optimizer file is an error naming it.
+    let bytes = std::fs::read(&optim).unwrap();
+    std::fs::write(&optim, &bytes[..bytes.len() / 3]).unwrap();
+    let (model, _) =
+        sasra_model::load_checkpoint_on(&weights_file, &backend::train_device()).unwrap();
+    let mut t = Trainer::from_model(model, tcfg.clone()).unwrap();
+    let err = t.load_optimizer(&optim).unwrap_err().to_string();
+    assert!(err.contains("optimizer.bpk"), "{err}");
+    let other = tiny(ModelKind::Cma);
+    let mut cma = Trainer::new(&other, tcfg, &backend::train_device(), 3).unwrap();
+    std::fs::write(&optim, &bytes).unwrap();
+    let err = cma.load_optimizer(&optim).unwrap_err().to_string();
+    assert!(
+        err.contains("optimizer.bpk") && err.contains("another model"),
+        "{err}"
+    );
+}

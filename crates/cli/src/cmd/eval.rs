@@ -4,16 +4,47 @@ use crate::args::EvalArgs;
 use anyhow::{bail, Context, Result};
 use sasra_agent::LearnedAgent;
 use sasra_env::EnvConfig;
-use sasra_eval::{evaluate, AgentFactory, AgentKind, EvalOptions};
+use sasra_eval::{evaluate, evaluate_batched, AgentFactory, AgentKind, EvalOptions};
 use sasra_metrics::{Aggregate, MetricsConfig};
 use sasra_model::ModelKind;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+/// Episodes a learned agent runs side by side unless `--batch` says otherwise.
+pub const DEFAULT_BATCH: usize = 16;
+
 pub fn run(a: &EvalArgs) -> Result<()> {
-    let (agent, env) = agent(&a.agent, a.checkpoint.as_deref())?;
+    let agent = agent(&a.agent, a.checkpoint.as_deref())?;
+    if let (Agent::Blind(kind), Some(_)) = (&agent, a.batch) {
+        bail!(
+            "--batch is for learned agents; --agent {} runs one episode per policy",
+            kind.name()
+        );
+    }
     let split_file = split_file(&a.split)?;
-    let stats = run_agent(agent, env, &split_file, &a.scenes, &a.out, a.seed, a.render)?;
+    let stats = match agent {
+        Agent::Blind(kind) => {
+            let env = EnvConfig::default();
+            run_agent(
+                Arc::new(kind),
+                env,
+                &split_file,
+                &a.scenes,
+                &a.out,
+                a.seed,
+                a.render,
+            )?
+        }
+        Agent::Learned(learned) => {
+            let env = learned.env_config().clone();
+            let opts = options(learned.clone(), env, &split_file, &a.scenes, &a.out, a.seed);
+            let opts = EvalOptions {
+                render_all: a.render,
+                ..opts
+            };
+            run_batched(&opts, learned, a.batch.unwrap_or(DEFAULT_BATCH))?
+        }
+    };
     say!("{}", table(&[(a.agent.as_str(), &stats)]));
     for f in ["stats.json", "episodes.jsonl", "predictions.json"] {
         say!("wrote {}", a.out.join(f).display());
@@ -21,10 +52,15 @@ pub fn run(a: &EvalArgs) -> Result<()> {
     Ok(())
 }
 
-/// A built-in agent, or a learned one from its checkpoint, with the task contract it runs
-/// under (a learned agent's cameras are its model's).
-fn agent(name: &str, checkpoint: Option<&Path>) -> Result<(Arc<dyn AgentFactory>, EnvConfig)> {
-    let env = EnvConfig::default();
+/// What `--agent` names: a built-in (blind) agent, or a learned one from its checkpoint.
+enum Agent {
+    Blind(AgentKind),
+    Learned(Arc<LearnedAgent>),
+}
+
+/// A built-in agent, or a learned one from its checkpoint (whose cameras are its model's:
+/// [`LearnedAgent::env_config`]).
+fn agent(name: &str, checkpoint: Option<&Path>) -> Result<Agent> {
     if let Ok(kind) = AgentKind::from_name(name) {
         if checkpoint.is_some() {
             bail!(
@@ -32,7 +68,7 @@ fn agent(name: &str, checkpoint: Option<&Path>) -> Result<(Arc<dyn AgentFactory>
                 kind.name()
             );
         }
-        return Ok((Arc::new(kind), env));
+        return Ok(Agent::Blind(kind));
     }
     let Ok(kind) = ModelKind::from_name(name) else {
         bail!(
@@ -45,7 +81,7 @@ fn agent(name: &str, checkpoint: Option<&Path>) -> Result<(Arc<dyn AgentFactory>
             "--agent {name} is a learned model: give its --checkpoint <dir>/checkpoint.safetensors"
         );
     };
-    let learned = LearnedAgent::load(checkpoint, &env)
+    let learned = LearnedAgent::load(checkpoint, &EnvConfig::default())
         .with_context(|| format!("cannot load the checkpoint {}", checkpoint.display()))?;
     if learned.config().kind != kind {
         bail!(
@@ -54,11 +90,32 @@ fn agent(name: &str, checkpoint: Option<&Path>) -> Result<(Arc<dyn AgentFactory>
             learned.config().kind.name()
         );
     }
-    let env = learned.env_config().clone();
-    Ok((Arc::new(learned), env))
+    Ok(Agent::Learned(Arc::new(learned)))
 }
 
-/// Evaluates one agent with a progress bar.
+/// The evaluation of `agent` under `env` on a split, results in `out`.
+fn options(
+    agent: Arc<dyn AgentFactory>,
+    env: EnvConfig,
+    split_file: &Path,
+    scenes: &Path,
+    out: &Path,
+    seed: u64,
+) -> EvalOptions {
+    EvalOptions {
+        split_file: split_file.to_path_buf(),
+        gt_file: None,
+        scenes_dir: scenes.to_path_buf(),
+        agent,
+        seed,
+        out_dir: out.to_path_buf(),
+        env,
+        metrics: MetricsConfig::default(),
+        render_all: false,
+    }
+}
+
+/// Evaluates one agent with a progress bar, one episode per policy.
 pub fn run_agent(
     agent: Arc<dyn AgentFactory>,
     env: EnvConfig,
@@ -69,18 +126,27 @@ pub fn run_agent(
     render: bool,
 ) -> Result<Aggregate> {
     let opts = EvalOptions {
-        split_file: split_file.to_path_buf(),
-        gt_file: None,
-        scenes_dir: scenes.to_path_buf(),
-        agent,
-        seed,
-        out_dir: out.to_path_buf(),
-        env,
-        metrics: MetricsConfig::default(),
         render_all: render,
+        ..options(agent, env, split_file, scenes, out, seed)
     };
+    with_bar(|progress| Ok(evaluate(&opts, progress)?))
+}
+
+/// Evaluates a learned agent with a progress bar, `batch` episodes side by side.
+pub fn run_batched(
+    opts: &EvalOptions,
+    agent: Arc<LearnedAgent>,
+    batch: usize,
+) -> Result<Aggregate> {
+    with_bar(|progress| Ok(evaluate_batched(opts, agent, batch, progress)?))
+}
+
+/// Runs `work` with a progress bar of episodes on stderr.
+fn with_bar(
+    work: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> Result<Aggregate>,
+) -> Result<Aggregate> {
     let bar = super::progress::bar(0, "episodes");
-    let stats = evaluate(&opts, &|done, total| {
+    let stats = work(&|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })?;

@@ -1,4 +1,5 @@
-//! `sasra train`: teacher forcing on the first episodes of a split, then a checkpoint.
+//! `sasra train`: the paper's protocol into a resumable run directory (`--bench`), or a fixed
+//! number of teacher-forcing iterations on the first episodes of a split (`--split`).
 
 use crate::args::{ModelPresetArg, TrainArgs};
 use anyhow::{bail, Result};
@@ -6,18 +7,209 @@ use sasra_agent::{train, Progress, TrainOptions};
 use sasra_env::EnvConfig;
 use sasra_map::MapConfig;
 use sasra_model::{Ablation, ModelConfig, ModelKind, Preset, TrainerConfig};
+use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::Instant;
 
 pub fn run(a: &TrainArgs) -> Result<()> {
-    if a.iterations == 0 {
+    let model = model_config(&a.model, a.ablation.as_deref(), a.preset)?;
+    match (&a.bench, &a.split) {
+        (Some(bench), None) => protocol(a, bench, model),
+        (None, Some(_)) => fixed_iterations(a, model),
+        _ => bail!(
+            "say what to train on: --bench <dir> (the protocol) or --split <dir> --scenes <dir> --iterations N (fixed iterations)"
+        ),
+    }
+}
+
+fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Result<()> {
+    let protocol = ProtocolConfig {
+        regime: Regime::from_name(&a.regime)?,
+        batch_size: a.batch_size,
+        max_epochs: a.max_epochs,
+        patience: a.patience,
+        min_lr: a.min_lr,
+        max_lr: a.max_lr,
+        lr_cycle_epochs: a.lr_cycle_epochs,
+        grad_clip_norm: (a.grad_clip > 0.0).then_some(a.grad_clip),
+        dagger_rounds: a.dagger_rounds,
+        dagger_beta: a.dagger_beta,
+        dagger_epochs: a.dagger_epochs,
+        dagger_episodes: a.dagger_episodes,
+        train_episodes: a.train_episodes,
+        val_episodes: a.val_episodes,
+        eval_batch: a.eval_batch,
+    };
+    let opts = RunOptions {
+        bench_dir: bench.to_path_buf(),
+        out_dir: a.out.clone(),
+        model,
+        map: MapConfig::default(),
+        env: EnvConfig::default(),
+        protocol,
+        seed: a.seed,
+        word_embeddings: a.embeddings.clone(),
+        start_checkpoint: a.from.clone(),
+    };
+    let reporter = Reporter::new();
+    let report = sasra_protocol::run(&opts, &|p| reporter.show(p))?;
+    reporter.finish();
+    match (&report.best_epoch, &report.best) {
+        (Some(epoch), Some(best)) => say!(
+            "{} epochs{}; best epoch {epoch}: val_seen SR {:.3}, SPL {:.3}, nDTW {:.3}, NE {:.2} m ({} episodes)",
+            report.epochs,
+            if report.stopped_early { " (teacher forcing stopped early)" } else { "" },
+            best.success,
+            best.spl,
+            best.ndtw,
+            best.distance_to_goal,
+            best.num_episodes
+        ),
+        _ => say!("{} epochs; nothing validated", report.epochs),
+    }
+    say!(
+        "store: {} trajectories, {} steps, {:.0} bytes per step ({:.1} MB file)",
+        report.store.trajectories,
+        report.store.steps,
+        report.store.bytes_per_step(),
+        report.store.file_bytes as f64 / 1e6
+    );
+    say!(
+        "wrote {} (best: {})",
+        report.out_dir.display(),
+        report.out_dir.join("best/checkpoint.safetensors").display()
+    );
+    Ok(())
+}
+
+/// Progress on stderr: a bar per stage on a terminal, otherwise a plain line every 10 s and at
+/// the end of each stage (so a job under nohup or a scheduler shows where it is).
+struct Reporter {
+    tty: bool,
+    inner: Mutex<ReporterState>,
+    abort_at: Option<(String, usize)>,
+}
+
+struct ReporterState {
+    stage: Option<Stage>,
+    bar: Option<indicatif::ProgressBar>,
+    started: Instant,
+    last_line: Instant,
+}
+
+fn stage_name(s: Stage) -> String {
+    match s {
+        Stage::Collect { round: 0 } => "collect (teacher forcing)".into(),
+        Stage::Collect { round } => format!("collect (DAgger round {round})"),
+        Stage::Train { epoch, round: 0 } => format!("epoch {epoch} (teacher forcing)"),
+        Stage::Train { epoch, round } => format!("epoch {epoch} (DAgger round {round})"),
+        Stage::Validate { epoch } => format!("validate epoch {epoch}"),
+    }
+}
+
+/// `collect0`, `train3`, `validate3`: the names the test hook `SASRA_TEST_ABORT_AT` uses.
+fn stage_key(s: Stage) -> String {
+    match s {
+        Stage::Collect { round } => format!("collect{round}"),
+        Stage::Train { epoch, .. } => format!("train{epoch}"),
+        Stage::Validate { epoch } => format!("validate{epoch}"),
+    }
+}
+
+impl Reporter {
+    fn new() -> Reporter {
+        // Test hook: `SASRA_TEST_ABORT_AT=train1:3` aborts the process (as kill -9 would, with
+        // no cleanup) when epoch 1 reports its third iteration.
+        let abort_at = std::env::var("SASRA_TEST_ABORT_AT").ok().and_then(|v| {
+            let (stage, n) = v.split_once(':')?;
+            Some((stage.to_owned(), n.parse().ok()?))
+        });
+        Reporter {
+            tty: std::io::stderr().is_terminal(),
+            inner: Mutex::new(ReporterState {
+                stage: None,
+                bar: None,
+                started: Instant::now(),
+                last_line: Instant::now(),
+            }),
+            abort_at,
+        }
+    }
+
+    fn show(&self, p: sasra_protocol::Progress) {
+        if let Some((stage, n)) = &self.abort_at {
+            if *stage == stage_key(p.stage) && p.done == *n {
+                eprintln!("SASRA_TEST_ABORT_AT={stage}:{n}: aborting");
+                std::process::abort();
+            }
+        }
+        let mut s = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        if s.stage != Some(p.stage) {
+            if let Some(bar) = s.bar.take() {
+                bar.finish_and_clear();
+            }
+            s.stage = Some(p.stage);
+            s.started = Instant::now();
+            s.last_line = Instant::now();
+            if self.tty {
+                let unit = match p.stage {
+                    Stage::Train { .. } => "iterations",
+                    _ => "episodes",
+                };
+                let bar = super::progress::bar(p.total as u64, unit);
+                bar.set_message(stage_name(p.stage));
+                s.bar = Some(bar);
+            }
+        }
+        let name = stage_name(p.stage);
+        if let Some(bar) = &s.bar {
+            bar.set_length(p.total as u64);
+            bar.set_position(p.done as u64);
+            if let Some(loss) = p.loss {
+                bar.set_message(format!("{name}, loss {loss:.4}"));
+            }
+            return;
+        }
+        let end = p.done == p.total;
+        if end || s.last_line.elapsed().as_secs_f64() >= 10.0 {
+            s.last_line = Instant::now();
+            let secs = s.started.elapsed().as_secs_f64();
+            let rate = p.done as f64 / secs.max(1e-9);
+            let eta = if rate > 0.0 {
+                (p.total - p.done) as f64 / rate
+            } else {
+                f64::NAN
+            };
+            let loss = p.loss.map(|l| format!(", loss {l:.4}")).unwrap_or_default();
+            eprintln!(
+                "{name}: {}/{}{loss}, {:.0} s elapsed, eta {:.0} s",
+                p.done, p.total, secs, eta
+            );
+        }
+    }
+
+    fn finish(&self) {
+        let mut s = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(bar) = s.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn fixed_iterations(a: &TrainArgs, model: ModelConfig) -> Result<()> {
+    let (Some(split), Some(scenes), Some(iterations)) = (&a.split, &a.scenes, a.iterations) else {
+        bail!("fixed-iteration mode needs --split, --scenes and --iterations");
+    };
+    if iterations == 0 {
         bail!("--iterations 0: expected at least 1");
     }
     if !(a.lr.is_finite() && a.lr > 0.0) {
         bail!("--lr {}: expected a positive number", a.lr);
     }
-    let model = model_config(&a.model, a.ablation.as_deref(), a.preset)?;
     let opts = TrainOptions {
-        split_file: super::eval::split_file(&a.split)?,
-        scenes_dir: a.scenes.clone(),
+        split_file: super::eval::split_file(split)?,
+        scenes_dir: scenes.clone(),
         out_dir: a.out.clone(),
         model,
         trainer: TrainerConfig {
@@ -27,7 +219,7 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         map: MapConfig::default(),
         env: EnvConfig::default(),
         episodes: a.episodes,
-        iterations: a.iterations,
+        iterations,
         batch_size: a.batch_size,
         seed: a.seed,
         word_embeddings: a.embeddings.clone(),

@@ -1,0 +1,326 @@
+//! `sasra train --bench`: the whole protocol (teacher forcing with early stopping, then three
+//! DAgger rounds) at the tiny preset, killed at several points and resumed to the same bytes,
+//! and the errors a user meets.
+
+mod common;
+
+use common::{sasra, sasra_fails, temp_dir};
+use std::path::Path;
+use std::process::Command;
+
+fn protocol_args(bench: &str, out: &str, extra: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = [
+        "train",
+        "--bench",
+        bench,
+        "--model",
+        "sasra",
+        "--preset",
+        "tiny",
+        "--out",
+        out,
+        "--train-episodes",
+        "6",
+        "--val-episodes",
+        "3",
+        "--max-epochs",
+        "2",
+        "--patience",
+        "1",
+        "--dagger-rounds",
+        "3",
+        "--dagger-epochs",
+        "1",
+        "--dagger-episodes",
+        "3",
+        "--batch-size",
+        "3",
+        "--min-lr",
+        "1e-4",
+        "--max-lr",
+        "3e-3",
+        "--lr-cycle-epochs",
+        "2",
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    v.extend(extra.iter().map(|s| (*s).to_owned()));
+    v
+}
+
+fn refs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+/// Runs the binary with `SASRA_TEST_ABORT_AT=point`; it must die (abort) before finishing.
+fn run_until_abort(args: &[String], point: &str) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
+        .args(args)
+        .env("SASRA_TEST_ABORT_AT", point)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("aborting"),
+        "expected an abort at {point}:\n{stderr}"
+    );
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_slice(&read(p)).unwrap()
+}
+
+#[test]
+fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
+    let dir = temp_dir("protocol");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    sasra(&[
+        "data",
+        "gen",
+        "--preset",
+        "tiny",
+        "--seed",
+        "0",
+        "--out",
+        &d("bench"),
+    ]);
+
+    // A: uninterrupted.
+    let a = protocol_args(&d("bench"), &d("a"), &[]);
+    let out = sasra(&refs(&a));
+    assert!(out.contains("best epoch"), "{out}");
+    let run = dir.join("a");
+    for f in [
+        "run.json",
+        "state.json",
+        "results.json",
+        "log.jsonl",
+        "store.redb",
+        "best/checkpoint.safetensors",
+        "best/config.json",
+        "best/backbones.safetensors",
+        "last/checkpoint.safetensors",
+        "last/optimizer.bpk",
+        "val_seen/val_seen.json.gz",
+        "val_seen/val_seen_gt.json.gz",
+    ] {
+        assert!(run.join(f).is_file(), "{f} missing");
+    }
+    let results = json(&run.join("results.json"));
+    let epochs = results["epochs"].as_array().unwrap();
+    // Teacher forcing: 1 or 2 epochs (patience 1), then one epoch per DAgger round.
+    let rounds: Vec<u64> = epochs
+        .iter()
+        .map(|e| e["round"].as_u64().unwrap())
+        .collect();
+    let tf = rounds.iter().filter(|&&r| r == 0).count();
+    assert!((1..=2).contains(&tf), "{rounds:?}");
+    assert_eq!(&rounds[tf..], &[1, 2, 3], "{rounds:?}");
+    assert_eq!(results["finished"], true);
+    for (i, e) in epochs.iter().enumerate() {
+        let val = &e["val"];
+        assert_eq!(val["num_episodes"], 3, "epoch {i}: {val}");
+        for key in ["success", "spl", "ndtw", "distance_to_goal"] {
+            assert!(val[key].is_number(), "epoch {i} has no {key}");
+        }
+        assert!(
+            run.join(format!("val/epoch_{i:03}/stats.json")).is_file(),
+            "epoch {i}'s validation files"
+        );
+    }
+    // The best epoch is the one with the highest SPL (SR breaks ties).
+    let best = results["best_epoch"].as_u64().unwrap() as usize;
+    let key = |e: &serde_json::Value| {
+        (
+            e["val"]["spl"].as_f64().unwrap(),
+            e["val"]["success"].as_f64().unwrap(),
+        )
+    };
+    for e in epochs {
+        assert!(key(e) <= key(&epochs[best]), "epoch {e} beats the best");
+    }
+    assert_eq!(
+        read(&run.join("best/checkpoint.safetensors")),
+        read(&run.join(format!(
+            "checkpoints/epoch_{best:03}/checkpoint.safetensors"
+        )))
+    );
+    // The log has every iteration, each collection with its beta, and each validation.
+    let log = std::fs::read_to_string(run.join("log.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let event = |name: &'static str| lines.iter().filter(move |l| l["event"] == name);
+    let betas: Vec<f64> = event("collect")
+        .map(|l| l["beta"].as_f64().unwrap())
+        .collect();
+    assert_eq!(betas, vec![1.0, 0.75, 0.5625, 0.421875]);
+    for c in event("collect") {
+        let bps = c["bytes_per_step"].as_f64().unwrap();
+        assert!(bps > 0.0 && bps < 10_000.0, "{c}");
+    }
+    assert_eq!(event("validation").count(), epochs.len());
+    let iterations: u64 = epochs
+        .iter()
+        .map(|e| e["iterations"].as_u64().unwrap())
+        .sum();
+    assert_eq!(event("iteration").count() as u64, iterations);
+    tensorboard_sees(&run.join("events"), iterations as usize, epochs.len());
+
+    // B: killed at several points (mid-collection, mid-epoch, mid-validation, mid-DAgger
+    // collection, mid-DAgger epoch), resumed each time, then run to the end.
+    let b = protocol_args(&d("bench"), &d("b"), &[]);
+    let last_tf = tf - 1;
+    for point in [
+        "collect0:5".to_owned(),
+        "train0:1".to_owned(),
+        "validate0:2".to_owned(),
+        "collect1:2".to_owned(),
+        format!("train{}:1", last_tf + 2),
+        format!("validate{}:1", last_tf + 3),
+    ] {
+        run_until_abort(&b, &point);
+    }
+    sasra(&refs(&b));
+    let other = dir.join("b");
+    for f in [
+        "best/checkpoint.safetensors",
+        "last/checkpoint.safetensors",
+        "results.json",
+        "state.json",
+    ] {
+        assert!(
+            read(&run.join(f)) == read(&other.join(f)),
+            "{f} differs between the uninterrupted and the interrupted run"
+        );
+    }
+    for i in 0..epochs.len() {
+        let f = format!("val/epoch_{i:03}/episodes.jsonl");
+        assert!(read(&run.join(&f)) == read(&other.join(&f)), "{f} differs");
+    }
+
+    // Re-running a finished run changes nothing; a changed option is refused by name.
+    sasra(&refs(&a));
+    assert_eq!(json(&run.join("results.json")), results);
+    let changed = protocol_args(&d("bench"), &d("a"), &["--dagger-beta", "0.5"]);
+    let err = sasra_fails(&refs(&changed));
+    assert!(
+        err.contains("protocol.dagger_beta") && err.contains("--dagger-beta"),
+        "{err}"
+    );
+    assert!(err.contains("0.75") && err.contains("0.5"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The run's TensorBoard files as TensorBoard itself loads them (tools/read_tfevents.py):
+/// a loss and an LR per iteration, each validation's metrics per epoch. Skipped, saying so,
+/// where the `tensorboard` package is missing, unless `SASRA_REQUIRE_TENSORBOARD=1` (CI).
+fn tensorboard_sees(events: &Path, iterations: usize, epochs: usize) {
+    let python = std::env::var("SASRA_PYTHON").unwrap_or_else(|_| "python3".into());
+    let have = Command::new(&python)
+        .args(["-c", "import tensorboard"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have {
+        assert!(
+            std::env::var("SASRA_REQUIRE_TENSORBOARD").as_deref() != Ok("1"),
+            "`{python} -m pip install tensorboard` to check the event files"
+        );
+        eprintln!("skipped the TensorBoard check: `{python}` cannot import tensorboard");
+        return;
+    }
+    let tool = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tools/read_tfevents.py");
+    let out = Command::new(&python)
+        .arg(tool)
+        .arg("events")
+        .arg(events)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let parsed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let acc = &parsed[0]["accumulator"];
+    let count = |tag: &str| acc[tag].as_array().map_or(0, Vec::len);
+    assert_eq!(count("train/loss"), iterations, "{acc}");
+    assert_eq!(count("train/lr"), iterations);
+    for tag in [
+        "val_seen/SR",
+        "val_seen/SPL",
+        "val_seen/nDTW",
+        "val_seen/NE",
+    ] {
+        assert_eq!(count(tag), epochs, "{tag}");
+    }
+    assert_eq!(count("throughput/collect_episodes_per_s"), 4);
+}
+
+#[test]
+fn protocol_errors_name_the_file_and_the_field() {
+    let dir = temp_dir("protocol-errors");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    sasra(&[
+        "data",
+        "gen",
+        "--preset",
+        "tiny",
+        "--seed",
+        "2",
+        "--out",
+        &d("bench"),
+    ]);
+    // A benchmark directory without val_seen.
+    std::fs::create_dir_all(dir.join("partial")).unwrap();
+    std::fs::rename(dir.join("bench/train"), dir.join("partial/train")).unwrap();
+    std::fs::rename(dir.join("bench/scenes"), dir.join("partial/scenes")).unwrap();
+    let err = sasra_fails(&refs(&protocol_args(&d("partial"), &d("r"), &[])));
+    assert!(err.contains("val_seen"), "{err}");
+    std::fs::rename(dir.join("partial/train"), dir.join("bench/train")).unwrap();
+    std::fs::rename(dir.join("partial/scenes"), dir.join("bench/scenes")).unwrap();
+
+    // A store of another model is refused, naming the field.
+    let args = protocol_args(&d("bench"), &d("r"), &["--regime", "tf"]);
+    run_until_abort(&args, "validate0:1");
+    for f in ["run.json", "state.json"] {
+        std::fs::remove_file(dir.join("r").join(f)).unwrap();
+    }
+    let mut other = protocol_args(&d("bench"), &d("r"), &["--regime", "tf"]);
+    let at = other.iter().position(|a| a == "sasra").unwrap();
+    other[at] = "seq2seq".into();
+    let err = sasra_fails(&refs(&other));
+    assert!(
+        err.contains("store.redb") && err.contains("model.kind") && err.contains("seq2seq"),
+        "{err}"
+    );
+
+    // A truncated checkpoint is an error naming the file.
+    let run = dir.join("r2");
+    let args = protocol_args(&d("bench"), &d("r2"), &["--regime", "tf"]);
+    run_until_abort(&args, "validate0:1");
+    let ckpt = run.join("checkpoints/epoch_000/checkpoint.safetensors");
+    let good = read(&ckpt);
+    std::fs::write(&ckpt, &good[..good.len() / 2]).unwrap();
+    let err = sasra_fails(&refs(&args));
+    assert!(err.contains("epoch_000/checkpoint.safetensors"), "{err}");
+
+    // A damaged store is an error naming the file, never used.
+    let store = run.join("store.redb");
+    let mut bytes = read(&store);
+    let n = bytes.len();
+    for b in &mut bytes[n / 4..n - 64] {
+        *b = 0xa5;
+    }
+    std::fs::write(&store, &bytes).unwrap();
+    std::fs::write(&ckpt, &good).unwrap();
+    let err = sasra_fails(&refs(&args));
+    assert!(err.contains("store.redb"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,239 @@
+//! The feature store (SPEC section 9): every collected trajectory of a run in one embedded
+//! transactional database (redb), keyed by (round, episode id) and cut into chunks. A batch of trajectories is
+//! committed in one transaction, so a killed collection keeps what it committed and collects
+//! only the rest; the store's identity (what produced its features) is written when it is
+//! created and checked on every open.
+
+use redb::{Database, ReadableDatabase, ReadableTable, TableDefinition};
+use sasra_model::config::{DEPTH_GRID, RGB_GRID};
+use std::path::{Path, PathBuf};
+
+use crate::record::{decode, encode, Trajectory};
+use crate::ProtocolError;
+
+const META: TableDefinition<&str, &str> = TableDefinition::new("meta");
+/// Records cut into chunks: key (round, episode id, chunk index).
+const TRAJECTORIES: TableDefinition<(u32, u64, u32), &[u8]> = TableDefinition::new("trajectories");
+const IDENTITY_KEY: &str = "identity";
+/// Bytes per chunk: redb gives an entry larger than a page a leaf of its own, rounded up to a
+/// power of two pages, so whole records (about 0.5 MB at the quick preset) wasted up to half
+/// of their allocation (a 277 MB file for 156 MB of records); chunks just under 32 KiB fill
+/// their 32 KiB leaves, and only a trajectory's last chunk is partly empty.
+const CHUNK: usize = 32 * 1024 - 256;
+
+/// A trajectory's key: DAgger round (0 = teacher forcing) and episode id.
+pub type TrajKey = (u32, u64);
+
+/// Sizes of a store.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StoreStats {
+    pub trajectories: usize,
+    pub steps: usize,
+    /// Bytes of the records (the database file is larger by its pages and free space).
+    pub record_bytes: u64,
+    /// Size of the database file.
+    pub file_bytes: u64,
+}
+
+impl StoreStats {
+    /// Record bytes per stored step.
+    pub fn bytes_per_step(&self) -> f64 {
+        self.record_bytes as f64 / self.steps.max(1) as f64
+    }
+}
+
+/// An open feature store.
+pub struct FeatureStore {
+    db: Database,
+    path: PathBuf,
+}
+
+impl std::fmt::Debug for FeatureStore {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FeatureStore")
+            .field("path", &self.path)
+            .finish()
+    }
+}
+
+impl FeatureStore {
+    /// Opens the store at `path`, creating it with `identity` if it does not exist. An existing
+    /// store must have been made with the same identity: the error names the first field that
+    /// differs, with both values.
+    ///
+    /// # Errors
+    /// [`ProtocolError::Store`] for a file that is not a readable store (damaged, truncated,
+    /// another program's), [`ProtocolError::Mismatch`] for another identity.
+    pub fn open(path: &Path, identity: &serde_json::Value) -> Result<FeatureStore, ProtocolError> {
+        let fail = |e: redb::Error| store_error(path, e);
+        let db = if path.exists() {
+            // Every page's checksum is verified before anything is read: a file altered since
+            // redb wrote it fails to open (a plain open may panic on a damaged page).
+            Database::builder()
+                .set_check_integrity_on_open(true)
+                .open(path)
+                .map_err(|e| fail(e.into()))?
+        } else {
+            Database::create(path).map_err(|e| fail(e.into()))?
+        };
+        let store = FeatureStore {
+            db,
+            path: path.to_path_buf(),
+        };
+        match store.stored_identity()? {
+            Some(stored) => crate::config::check_same(path, "feature store", &stored, identity)?,
+            None => {
+                let text = serde_json::to_string(identity).map_err(|e| ProtocolError::Store {
+                    path: path.to_path_buf(),
+                    problem: e.to_string(),
+                })?;
+                let w = store.db.begin_write().map_err(|e| fail(e.into()))?;
+                {
+                    let mut meta = w.open_table(META).map_err(|e| fail(e.into()))?;
+                    meta.insert(IDENTITY_KEY, text.as_str())
+                        .map_err(|e| fail(e.into()))?;
+                    w.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+                }
+                w.commit().map_err(|e| fail(e.into()))?;
+            }
+        }
+        Ok(store)
+    }
+
+    fn stored_identity(&self) -> Result<Option<serde_json::Value>, ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
+        let meta = match r.open_table(META) {
+            Ok(t) => t,
+            Err(redb::TableError::TableDoesNotExist(_)) => return Ok(None),
+            Err(e) => return Err(fail(e.into())),
+        };
+        let Some(text) = meta.get(IDENTITY_KEY).map_err(|e| fail(e.into()))? else {
+            return Ok(None);
+        };
+        serde_json::from_str(text.value())
+            .map(Some)
+            .map_err(|e| ProtocolError::Store {
+                path: self.path.clone(),
+                problem: format!("identity: {e}"),
+            })
+    }
+
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Every key, in order.
+    ///
+    /// # Errors
+    /// An unreadable store.
+    pub fn keys(&self) -> Result<Vec<TrajKey>, ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
+        let t = r.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+        let mut keys = Vec::new();
+        for entry in t.iter().map_err(|e| fail(e.into()))? {
+            let (k, _) = entry.map_err(|e| fail(e.into()))?;
+            let (round, episode, chunk) = k.value();
+            if chunk == 0 {
+                keys.push((round, episode));
+            }
+        }
+        Ok(keys)
+    }
+
+    /// Writes `items` in one transaction: all of them are committed, or none.
+    ///
+    /// # Errors
+    /// A record that cannot be encoded, or a failed write (a full disk, say: nothing of this
+    /// batch is kept, and the next run writes it again).
+    pub fn put_all(&self, items: &[Trajectory]) -> Result<(), ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let encoded = items
+            .iter()
+            .map(|t| {
+                encode(t).map_err(|e| ProtocolError::Store {
+                    path: self.path.clone(),
+                    problem: e.to_string(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let w = self.db.begin_write().map_err(|e| fail(e.into()))?;
+        {
+            let mut table = w.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+            for (t, bytes) in items.iter().zip(&encoded) {
+                for (i, chunk) in bytes.chunks(CHUNK).enumerate() {
+                    table
+                        .insert((t.round, t.episode_id, i as u32), chunk)
+                        .map_err(|e| fail(e.into()))?;
+                }
+            }
+        }
+        w.commit().map_err(|e| fail(e.into()))
+    }
+
+    /// The trajectories at `keys`, in that order.
+    ///
+    /// # Errors
+    /// A missing key or a damaged record, naming the file and the key.
+    pub fn get_all(&self, keys: &[TrajKey]) -> Result<Vec<Trajectory>, ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
+        let t = r.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+        keys.iter()
+            .map(|&key| {
+                let damaged = |problem: String| ProtocolError::Store {
+                    path: self.path.clone(),
+                    problem: format!("trajectory (round {}, episode {}): {problem}", key.0, key.1),
+                };
+                let mut bytes = Vec::new();
+                for entry in t
+                    .range((key.0, key.1, 0)..=(key.0, key.1, u32::MAX))
+                    .map_err(|e| fail(e.into()))?
+                {
+                    let (_, v) = entry.map_err(|e| fail(e.into()))?;
+                    bytes.extend_from_slice(v.value());
+                }
+                if bytes.is_empty() {
+                    return Err(damaged("missing".into()));
+                }
+                decode(&bytes, RGB_GRID, DEPTH_GRID).map_err(|e| damaged(e.to_string()))
+            })
+            .collect()
+    }
+
+    /// Counts and sizes, reading every record's header.
+    ///
+    /// # Errors
+    /// An unreadable store.
+    pub fn stats(&self) -> Result<StoreStats, ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
+        let t = r.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+        let mut stats = StoreStats::default();
+        for entry in t.iter().map_err(|e| fail(e.into()))? {
+            let (k, v) = entry.map_err(|e| fail(e.into()))?;
+            let bytes = v.value();
+            stats.record_bytes += bytes.len() as u64;
+            if k.value().2 != 0 {
+                continue;
+            }
+            stats.trajectories += 1;
+            // steps: the u32 after magic, version, episode id, round and beta.
+            let at = 4 + 1 + 8 + 4 + 4;
+            if let Some(b) = bytes.get(at..at + 4) {
+                stats.steps += u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize;
+            }
+        }
+        stats.file_bytes = std::fs::metadata(&self.path).map_or(0, |m| m.len());
+        Ok(stats)
+    }
+}
+
+fn store_error(path: &Path, e: redb::Error) -> ProtocolError {
+    ProtocolError::Store {
+        path: path.to_path_buf(),
+        problem: e.to_string(),
+    }
+}
