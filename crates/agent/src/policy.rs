@@ -5,7 +5,7 @@ use sasra_env::{Action, EnvConfig, EpisodeSpec, Observations, Policy, SensorSet}
 use sasra_eval::AgentFactory;
 use sasra_map::MapConfig;
 use sasra_model::{backend, load_checkpoint, Backbones, Model, ModelConfig, RolloutState};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use crate::{env_config_for, AgentError, Observer};
@@ -48,7 +48,7 @@ impl LearnedAgent {
         let backbones = Backbones::new(&cfg, &backend::cpu(), 0)?.load(&backbones_file)?;
         let source = serde_json::json!({
             "checkpoint": checkpoint,
-            "weights_fnv1a": file_digest(checkpoint)?,
+            "weights_fnv1a": sasra_model::file_digest(checkpoint)?,
         });
         LearnedAgent::new(model, backbones, &MapConfig::default(), env, source)
     }
@@ -215,16 +215,4 @@ impl Policy for LearnedPolicy {
 /// The index of the largest logit (the first of equals).
 pub(crate) fn argmax(logits: &[f32; 4]) -> usize {
     (1..4).fold(0, |best, i| if logits[i] > logits[best] { i } else { best })
-}
-
-/// FNV-1a of a file's bytes: which weights produced a result.
-fn file_digest(path: &Path) -> Result<String, AgentError> {
-    let bytes = std::fs::read(path).map_err(|source| AgentError::Io {
-        path: PathBuf::from(path),
-        source,
-    })?;
-    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    Ok(format!("{h:016x}"))
 }

@@ -189,6 +189,23 @@ pub fn read_config(path: &Path) -> Result<ModelConfig, ModelError> {
     Ok(cfg)
 }
 
+/// FNV-1a 64 of `bytes`: the content hash behind checkpoint identities, stable parameter ids
+/// and the feature store's record checksums.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// [`fnv1a`] of a file's bytes as 16 hex digits: which weights (or data) produced a result.
+///
+/// # Errors
+/// The file cannot be read.
+pub fn file_digest(path: &Path) -> Result<String, ModelError> {
+    let bytes = std::fs::read(path).map_err(io(path))?;
+    Ok(format!("{:016x}", fnv1a(&bytes)))
+}
+
 /// Loads a checkpoint on the CPU inference device: the weights at `weights`
 /// (`…/checkpoint.safetensors`) and the `config.json` beside them.
 pub fn load_checkpoint(weights: &Path) -> Result<(Model, ModelConfig), ModelError> {

@@ -38,7 +38,9 @@ pub use burn::tensor::Device;
 pub use backbone::{Backbones, SmallCnn};
 pub use bench::{bench_train, bench_train_kind, BenchReport};
 pub use blocks::LanguageEncoder;
-pub use checkpoint::{load_checkpoint, load_checkpoint_on, read_config, save_checkpoint};
+pub use checkpoint::{
+    file_digest, fnv1a, load_checkpoint, load_checkpoint_on, read_config, save_checkpoint,
+};
 pub use config::{Ablation, BackboneKind, ModelConfig, ModelKind, Preset};
 pub use data::{EpisodeBatch, EpisodeData, FrameFeatures, InstructionBatch, StepObs};
 pub use error::ModelError;

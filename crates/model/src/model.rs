@@ -183,9 +183,7 @@ impl Model {
             }
             fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
                 let path = self.0.join(".");
-                let id = path.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-                    (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-                });
+                let id = crate::fnv1a(path.as_bytes());
                 let (_, value, mapper) = param.consume();
                 Param::from_mapped_value(burn::module::ParamId::from(id), value, mapper)
             }

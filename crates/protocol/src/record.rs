@@ -9,7 +9,7 @@
 //! then FNV-1a 64 of everything before it.
 
 use half::f16;
-use sasra_model::{EpisodeData, FrameFeatures};
+use sasra_model::{fnv1a, EpisodeData, FrameFeatures};
 
 const MAGIC: &[u8; 4] = b"SSTR";
 const VERSION: u8 = 1;
@@ -34,13 +34,6 @@ pub enum RecordError {
     Encode(String),
     #[error("damaged record: {0}")]
     Damaged(String),
-}
-
-/// FNV-1a 64 of `bytes`.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// The record's bytes.

@@ -29,8 +29,8 @@ use sasra_eval::{episode_spec, evaluate_batched, load_worlds, EvalOptions};
 use sasra_map::MapConfig;
 use sasra_metrics::{Aggregate, MetricsConfig};
 use sasra_model::{
-    backend, load_checkpoint, load_checkpoint_on, load_word_embeddings, save_checkpoint, Backbones,
-    Model, ModelConfig, Trainer, TrainerConfig,
+    backend, file_digest, load_checkpoint, load_checkpoint_on, load_word_embeddings,
+    save_checkpoint, Backbones, Model, ModelConfig, Trainer, TrainerConfig,
 };
 use sasra_scene::Rng;
 use serde::{Deserialize, Serialize};
@@ -43,7 +43,7 @@ use std::time::Instant;
 
 use crate::config::{check_same, BenchIdentity, ProtocolConfig, Regime, RunConfig};
 use crate::error::io;
-use crate::record::{fnv1a, Trajectory};
+use crate::record::Trajectory;
 use crate::store::FeatureStore;
 use crate::ProtocolError;
 
@@ -261,9 +261,7 @@ impl Run {
                 problem: format!("no scenes directory {}", scenes_dir.display()),
             });
         }
-        let hash = |p: &Path| -> Result<String, ProtocolError> {
-            Ok(format!("{:016x}", fnv1a(&std::fs::read(p).map_err(io(p))?)))
-        };
+        let hash = |p: &Path| -> Result<String, ProtocolError> { Ok(file_digest(p)?) };
         let benchmark = BenchIdentity {
             train: hash(&train_file)?,
             train_gt: hash(&sasra_data::ground_truth_path(&train_file))?,
@@ -356,8 +354,9 @@ impl Run {
                 state.collected = 1;
             }
             r.commit(state)?;
+        } else {
+            r.clean_partial()?;
         }
-        r.clean_partial()?;
         r.check_store_complete()?;
         r.log(serde_json::json!({"event": "open", "state": r.state}))?;
         Ok(r)
@@ -376,18 +375,41 @@ impl Run {
             )?;
         }
         let name = format!("{CHECKPOINTS_DIR}/start");
-        let tmp = self.dir.join(format!("{CHECKPOINTS_DIR}/.start.tmp"));
-        let _ = std::fs::remove_dir_all(&tmp);
-        save_checkpoint(&tmp, &model, &cfg)?;
-        self.backbones.save(&tmp.join(BACKBONES))?;
-        write_atomic(
-            &tmp.join(TRAINER),
-            &pretty(&serde_json::json!({"epoch": null, "round": 0, "iteration": 0})),
-        )?;
-        let target = self.dir.join(&name);
-        let _ = std::fs::remove_dir_all(&target);
-        std::fs::rename(&tmp, &target).map_err(io(&target))?;
+        let info = serde_json::json!({"epoch": null, "round": 0, "iteration": 0});
+        self.write_checkpoint(&name, &model, None, &info)?;
         Ok(name)
+    }
+
+    /// Writes the checkpoint directory `name` (relative to the run) whole or not at all: the
+    /// weights and config, the run's frozen backbones (linked, not serialised again), Adam's
+    /// state when training, and `info` as `trainer.json`, under a temporary name then renamed.
+    fn write_checkpoint(
+        &self,
+        name: &str,
+        model: &Model,
+        trainer: Option<&Trainer>,
+        info: &serde_json::Value,
+    ) -> Result<(), ProtocolError> {
+        let target = self.dir.join(name);
+        let tmp = target.with_file_name(format!(
+            ".{}.tmp",
+            target
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default()
+        ));
+        let _ = std::fs::remove_dir_all(&tmp);
+        save_checkpoint(&tmp, model, &self.cfg.model)?;
+        if let Some(trainer) = trainer {
+            trainer.save_optimizer(&tmp.join(OPTIMIZER))?;
+        }
+        let (from, to) = (self.dir.join(BACKBONES), tmp.join(BACKBONES));
+        if std::fs::hard_link(&from, &to).is_err() {
+            std::fs::copy(&from, &to).map_err(io(&to))?;
+        }
+        write_atomic(&tmp.join(TRAINER), &pretty(info))?;
+        let _ = std::fs::remove_dir_all(&target);
+        std::fs::rename(&tmp, &target).map_err(io(&target))
     }
 
     /// Every round the state calls collected is whole in the store (a store that lost
@@ -501,13 +523,10 @@ impl Run {
         let all: Vec<&EpisodeSpec> = self.train_specs.iter().collect();
         match (round, self.cfg.protocol.dagger_episodes) {
             (0, _) | (_, None) => all,
-            (r, Some(n)) => {
-                let mut idx: Vec<usize> = (0..all.len()).collect();
-                Rng::derive(self.cfg.seed, 0xda99_0000 + u64::from(r)).shuffle(&mut idx);
-                idx.truncate(n.min(all.len()));
-                idx.sort_unstable();
-                idx.into_iter().map(|i| all[i]).collect()
-            }
+            (r, Some(n)) => seeded_subset(all.len(), n, self.cfg.seed, 0xda99_0000 + u64::from(r))
+                .into_iter()
+                .map(|i| all[i])
+                .collect(),
         }
     }
 
@@ -725,10 +744,11 @@ impl Run {
             });
         }
         let seconds = started.elapsed().as_secs_f64();
+        let mean_loss = sum / n.max(1) as f64;
         self.scalars(
             epoch,
             &[
-                ("train/epoch_mean_loss", sum / n.max(1) as f64),
+                ("train/epoch_mean_loss", mean_loss),
                 (
                     "throughput/train_steps_per_s",
                     steps as f64 / seconds.max(1e-9),
@@ -736,25 +756,13 @@ impl Run {
             ],
         )?;
         let name = checkpoint_name(epoch);
-        let tmp = self
-            .dir
-            .join(format!("{CHECKPOINTS_DIR}/.epoch_{epoch:03}.tmp"));
-        let _ = std::fs::remove_dir_all(&tmp);
-        save_checkpoint(&tmp, &trainer.inference_model(), &self.cfg.model)?;
-        trainer.save_optimizer(&tmp.join(OPTIMIZER))?;
-        self.backbones.save(&tmp.join(BACKBONES))?;
-        write_atomic(
-            &tmp.join(TRAINER),
-            &pretty(&serde_json::json!({
-                "epoch": epoch, "round": round, "iteration": trainer.iteration(),
-            })),
-        )?;
-        let target = self.dir.join(&name);
-        let _ = std::fs::remove_dir_all(&target);
-        std::fs::rename(&tmp, &target).map_err(io(&target))?;
+        let info = serde_json::json!({
+            "epoch": epoch, "round": round, "iteration": trainer.iteration(),
+        });
+        self.write_checkpoint(&name, &trainer.inference_model(), Some(&trainer), &info)?;
         self.log(serde_json::json!({
             "event": "epoch", "epoch": epoch, "round": round, "iterations": n,
-            "mean_loss": sum / n.max(1) as f64, "seconds": seconds,
+            "mean_loss": mean_loss, "seconds": seconds,
             "steps_per_s": steps as f64 / seconds.max(1e-9),
         }))?;
         let mut state = self.state.clone();
@@ -762,7 +770,7 @@ impl Run {
             epoch,
             round,
             iterations: n,
-            mean_loss: sum / n.max(1) as f64,
+            mean_loss,
             last_lr: lr,
             val: None,
         });
@@ -782,10 +790,7 @@ impl Run {
             .join(checkpoint_name(epoch))
             .join("checkpoint.safetensors");
         let (model, _) = load_checkpoint(&weights)?;
-        let digest = format!(
-            "{:016x}",
-            fnv1a(&std::fs::read(&weights).map_err(io(&weights))?)
-        );
+        let digest = file_digest(&weights)?;
         let agent = LearnedAgent::new(
             model,
             self.backbones.clone(),
@@ -888,15 +893,24 @@ fn pick_train(file: &Path, n: Option<usize>, seed: u64) -> Result<Vec<EpisodeSpe
             problem: "no episodes to train on".into(),
         });
     }
-    let mut idx: Vec<usize> = (0..dataset.episodes.len()).collect();
-    if let Some(n) = n {
-        Rng::derive(seed, 0x7a41_0000).shuffle(&mut idx);
-        idx.truncate(n.min(idx.len()));
-        idx.sort_unstable();
-    }
+    let len = dataset.episodes.len();
+    let idx = match n {
+        Some(n) => seeded_subset(len, n, seed, 0x7a41_0000),
+        None => (0..len).collect(),
+    };
     idx.into_iter()
         .map(|i| episode_spec(&dataset.episodes[i]).map_err(ProtocolError::from))
         .collect()
+}
+
+/// `n` of the indices `0..len` (all when `n >= len`), drawn by a seeded shuffle (`label` keeps
+/// the draws of different uses apart), in ascending order.
+fn seeded_subset(len: usize, n: usize, seed: u64, label: u64) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..len).collect();
+    Rng::derive(seed, label).shuffle(&mut idx);
+    idx.truncate(n.min(len));
+    idx.sort_unstable();
+    idx
 }
 
 /// A seeded subset of `n` val_seen episodes (file order kept), written into the run as
@@ -910,10 +924,7 @@ fn write_val_subset(
     let out = dir.join("val_seen").join("val_seen.json.gz");
     let mut dataset = read_dataset(file)?;
     let gt = read_ground_truth(&sasra_data::ground_truth_path(file))?;
-    let mut idx: Vec<usize> = (0..dataset.episodes.len()).collect();
-    Rng::derive(seed, 0x7a15_0000).shuffle(&mut idx);
-    idx.truncate(n.min(idx.len()));
-    idx.sort_unstable();
+    let idx = seeded_subset(dataset.episodes.len(), n, seed, 0x7a15_0000);
     let episodes = std::mem::take(&mut dataset.episodes);
     dataset.episodes = idx.iter().map(|&i| episodes[i].clone()).collect();
     let ids: std::collections::BTreeSet<u64> =

@@ -14,6 +14,9 @@ use crate::ProtocolError;
 const META: TableDefinition<&str, &str> = TableDefinition::new("meta");
 /// Records cut into chunks: key (round, episode id, chunk index).
 const TRAJECTORIES: TableDefinition<(u32, u64, u32), &[u8]> = TableDefinition::new("trajectories");
+/// One small entry per trajectory, written in the record's transaction: (steps, record bytes).
+/// Listing and sizing the store read this, not the records.
+const INDEX: TableDefinition<(u32, u64), (u32, u64)> = TableDefinition::new("index");
 const IDENTITY_KEY: &str = "identity";
 /// Bytes per chunk: redb gives an entry larger than a page a leaf of its own, rounded up to a
 /// power of two pages, so whole records (about 0.5 MB at the quick preset) wasted up to half
@@ -23,6 +26,9 @@ const CHUNK: usize = 32 * 1024 - 256;
 
 /// A trajectory's key: DAgger round (0 = teacher forcing) and episode id.
 pub type TrajKey = (u32, u64);
+
+/// A trajectory's steps and record bytes, as the index keeps them.
+type IndexEntry = (u32, u64);
 
 /// Sizes of a store.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -93,6 +99,7 @@ impl FeatureStore {
                     meta.insert(IDENTITY_KEY, text.as_str())
                         .map_err(|e| fail(e.into()))?;
                     w.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+                    w.open_table(INDEX).map_err(|e| fail(e.into()))?;
                 }
                 w.commit().map_err(|e| fail(e.into()))?;
             }
@@ -129,18 +136,20 @@ impl FeatureStore {
     /// # Errors
     /// An unreadable store.
     pub fn keys(&self) -> Result<Vec<TrajKey>, ProtocolError> {
+        Ok(self.index()?.into_iter().map(|(k, _)| k).collect())
+    }
+
+    /// Every key with its (steps, record bytes), in key order.
+    fn index(&self) -> Result<Vec<(TrajKey, IndexEntry)>, ProtocolError> {
         let fail = |e: redb::Error| store_error(&self.path, e);
         let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
-        let t = r.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
-        let mut keys = Vec::new();
+        let t = r.open_table(INDEX).map_err(|e| fail(e.into()))?;
+        let mut entries = Vec::new();
         for entry in t.iter().map_err(|e| fail(e.into()))? {
-            let (k, _) = entry.map_err(|e| fail(e.into()))?;
-            let (round, episode, chunk) = k.value();
-            if chunk == 0 {
-                keys.push((round, episode));
-            }
+            let (k, v) = entry.map_err(|e| fail(e.into()))?;
+            entries.push((k.value(), v.value()));
         }
-        Ok(keys)
+        Ok(entries)
     }
 
     /// Writes `items` in one transaction: all of them are committed, or none.
@@ -162,7 +171,12 @@ impl FeatureStore {
         let w = self.db.begin_write().map_err(|e| fail(e.into()))?;
         {
             let mut table = w.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
+            let mut index = w.open_table(INDEX).map_err(|e| fail(e.into()))?;
             for (t, bytes) in items.iter().zip(&encoded) {
+                let steps = t.data.steps() as u32;
+                index
+                    .insert((t.round, t.episode_id), (steps, bytes.len() as u64))
+                    .map_err(|e| fail(e.into()))?;
                 for (i, chunk) in bytes.chunks(CHUNK).enumerate() {
                     table
                         .insert((t.round, t.episode_id, i as u32), chunk)
@@ -203,31 +217,18 @@ impl FeatureStore {
             .collect()
     }
 
-    /// Counts and sizes, reading every record's header.
+    /// Counts and sizes, from the index.
     ///
     /// # Errors
     /// An unreadable store.
     pub fn stats(&self) -> Result<StoreStats, ProtocolError> {
-        let fail = |e: redb::Error| store_error(&self.path, e);
-        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
-        let t = r.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
-        let mut stats = StoreStats::default();
-        for entry in t.iter().map_err(|e| fail(e.into()))? {
-            let (k, v) = entry.map_err(|e| fail(e.into()))?;
-            let bytes = v.value();
-            stats.record_bytes += bytes.len() as u64;
-            if k.value().2 != 0 {
-                continue;
-            }
-            stats.trajectories += 1;
-            // steps: the u32 after magic, version, episode id, round and beta.
-            let at = 4 + 1 + 8 + 4 + 4;
-            if let Some(b) = bytes.get(at..at + 4) {
-                stats.steps += u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize;
-            }
-        }
-        stats.file_bytes = std::fs::metadata(&self.path).map_or(0, |m| m.len());
-        Ok(stats)
+        let index = self.index()?;
+        Ok(StoreStats {
+            trajectories: index.len(),
+            steps: index.iter().map(|(_, (steps, _))| *steps as usize).sum(),
+            record_bytes: index.iter().map(|(_, (_, bytes))| bytes).sum(),
+            file_bytes: std::fs::metadata(&self.path).map_or(0, |m| m.len()),
+        })
     }
 }
 
