@@ -192,6 +192,7 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
     for f in [
         "best/checkpoint.safetensors",
         "last/checkpoint.safetensors",
+        "last/optimizer.bpk",
         "results.json",
         "state.json",
     ] {
@@ -322,5 +323,138 @@ fn protocol_errors_name_the_file_and_the_field() {
     std::fs::write(&ckpt, &good).unwrap();
     let err = sasra_fails(&refs(&args));
     assert!(err.contains("store.redb"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A tmpfs mounted for one test, unmounted when dropped.
+struct SmallDisk {
+    dir: std::path::PathBuf,
+}
+
+impl SmallDisk {
+    /// Mounts a tmpfs of `mib` MiB at `dir`; `None` where mounting is not allowed (not root,
+    /// or a container without the right), which fails the test under
+    /// `SASRA_REQUIRE_FULL_DISK=1` (CI, as root).
+    fn mount(dir: &Path, mib: usize) -> Option<SmallDisk> {
+        std::fs::create_dir_all(dir).unwrap();
+        let out = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={mib}m"), "tmpfs"])
+            .arg(dir)
+            .output();
+        match out {
+            Ok(o) if o.status.success() => Some(SmallDisk {
+                dir: dir.to_owned(),
+            }),
+            other => {
+                let why = match other {
+                    Ok(o) => String::from_utf8_lossy(&o.stderr).into_owned(),
+                    Err(e) => e.to_string(),
+                };
+                assert!(
+                    std::env::var("SASRA_REQUIRE_FULL_DISK").as_deref() != Ok("1"),
+                    "SASRA_REQUIRE_FULL_DISK=1 but a tmpfs cannot be mounted: {why}"
+                );
+                eprintln!("skipped: a tmpfs cannot be mounted here ({why})");
+                None
+            }
+        }
+    }
+
+    /// Grows the filesystem to `mib` MiB, keeping its files (freeing space, as a user would).
+    fn grow(&self, mib: usize) {
+        let st = Command::new("mount")
+            .args(["-o", &format!("remount,size={mib}m")])
+            .arg(&self.dir)
+            .status()
+            .unwrap();
+        assert!(st.success(), "remount to {mib} MiB failed");
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg("-l").arg(&self.dir).status();
+    }
+}
+
+/// A run whose disk fills up fails with an error naming the file it could not write, never a
+/// panic, wherever the disk happens to fill (the store, a checkpoint, Adam's state, a
+/// validation); after space is freed the same command resumes, and it ends with the bytes of a
+/// run that never ran short. The filesystem is a tmpfs grown by 1 MiB after each failure.
+#[test]
+fn a_full_disk_is_an_error_and_the_run_resumes_once_space_is_freed() {
+    let dir = temp_dir("protocol-disk");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    let Some(disk) = SmallDisk::mount(&dir.join("disk"), 1) else {
+        return;
+    };
+    sasra(&[
+        "data",
+        "gen",
+        "--preset",
+        "tiny",
+        "--seed",
+        "0",
+        "--out",
+        &d("bench"),
+    ]);
+    // One DAgger round instead of three: the disk fills in every kind of write all the same.
+    let one_round = |out: &str| {
+        let mut args = protocol_args(&d("bench"), out, &[]);
+        let at = args.iter().position(|a| a == "--dagger-rounds").unwrap();
+        args[at + 1] = "1".into();
+        args
+    };
+    let a = one_round(&d("a"));
+    sasra(&refs(&a));
+    let b = one_round(&d("disk/run"));
+    let mut failures = Vec::new();
+    for mib in 2..=40 {
+        let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
+            .args(&b)
+            .output()
+            .unwrap();
+        if out.status.success() {
+            break;
+        }
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(!stderr.contains("panicked"), "a panic:\n{stderr}");
+        let error = stderr
+            .lines()
+            .find(|l| l.starts_with("error: "))
+            .unwrap_or_else(|| panic!("no error line:\n{stderr}"))
+            .to_owned();
+        assert!(
+            error.contains("No space left on device") && error.contains("disk/run/"),
+            "the error names neither the file nor the cause: {error}"
+        );
+        failures.push(error);
+        disk.grow(mib);
+    }
+    assert!(
+        failures.len() >= 3,
+        "the disk filled only {} times: {failures:#?}",
+        failures.len()
+    );
+    for f in [
+        "best/checkpoint.safetensors",
+        "last/checkpoint.safetensors",
+        "last/optimizer.bpk",
+        "results.json",
+        "state.json",
+    ] {
+        assert!(
+            read(&dir.join("a").join(f)) == read(&dir.join("disk/run").join(f)),
+            "{f} differs between the run with room and the run that ran out of it"
+        );
+    }
+    let log = std::fs::read_to_string(dir.join("disk/run/log.jsonl")).unwrap();
+    for line in log.lines() {
+        assert!(
+            serde_json::from_str::<serde_json::Value>(line).is_ok(),
+            "a torn line in log.jsonl: {line}"
+        );
+    }
+    drop(disk);
     let _ = std::fs::remove_dir_all(&dir);
 }

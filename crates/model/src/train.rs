@@ -177,13 +177,15 @@ impl Trainer {
     /// # Errors
     /// The state could not be serialised or the file written.
     pub fn save_optimizer(&self, path: &Path) -> Result<(), ModelError> {
+        let fail = |message: String| ModelError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!("optimizer state: {message}"),
+        };
         let state = self
             .optim
             .into_bytes()
-            .map_err(|e| ModelError::Checkpoint {
-                path: path.to_path_buf(),
-                message: format!("optimizer state: {e}"),
-            })?;
+            .map_err(|e| fail(e.to_string()))
+            .and_then(|b| in_name_order(b).map_err(|e| fail(e.to_string())))?;
         let manifest = serde_json::to_vec(&param_manifest(&self.model)).unwrap_or_default();
         let mut bytes = Vec::with_capacity(OPTIM_MAGIC.len() + 8 + manifest.len() + state.len());
         bytes.extend_from_slice(OPTIM_MAGIC);
@@ -333,6 +335,24 @@ impl Trainer {
 
 /// The first bytes of an optimizer state file.
 const OPTIM_MAGIC: &[u8; 9] = b"SASRAOPT\x01";
+
+/// A burnpack container with its tensors in name order. burn writes an optimizer's tensors in
+/// its parameter map's (hash) order, so two identical states would give different bytes.
+fn in_name_order(bytes: burn::tensor::Bytes) -> Result<burn::tensor::Bytes, burn_pack::Error> {
+    let reader = burn_pack::Reader::from_bytes(bytes)?;
+    let metadata = reader.metadata().clone();
+    let scalars = reader.scalars().clone();
+    let mut tensors = reader.into_tensors()?;
+    tensors.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut writer = burn_pack::Writer::new(tensors);
+    for (key, value) in &scalars {
+        writer = writer.with_scalar(key, *value);
+    }
+    for (key, value) in &metadata {
+        writer = writer.with_metadata(key, value);
+    }
+    writer.into_bytes()
+}
 
 /// `path [shape]` of every float parameter of `model`, in visiting order.
 fn param_manifest(model: &Model) -> Vec<String> {

@@ -124,6 +124,17 @@ fn a_trainer_resumed_from_its_checkpoint_and_optimizer_state_continues_exactly()
     let optim = dir.path().join("optimizer.bpk");
     first.save_optimizer(&optim).unwrap();
     drop(first);
+    // The same state twice is the same bytes (burn keeps the state in a hash map).
+    let mut twin = Trainer::new(&cfg, tcfg.clone(), &backend::train_device(), 3).unwrap();
+    for _ in 0..2 {
+        twin.train_step(&eps).unwrap();
+    }
+    let twin_optim = dir.path().join("twin.bpk");
+    twin.save_optimizer(&twin_optim).unwrap();
+    assert!(
+        std::fs::read(&optim).unwrap() == std::fs::read(&twin_optim).unwrap(),
+        "one optimizer state, two different files"
+    );
 
     let resume = |with_optimizer: bool| {
         let (model, _) =

@@ -35,7 +35,7 @@ use sasra_model::{
 use sasra_scene::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -326,11 +326,7 @@ impl Run {
         };
         let dir_for_events = dir.join("events");
         let log_path = dir.join(LOG_FILE);
-        let log = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&log_path)
-            .map_err(io(&log_path))?;
+        let log = open_log(&log_path)?;
         let mut r = Run {
             opts: opts.clone(),
             cfg,
@@ -487,7 +483,8 @@ impl Run {
         }
         let path = self.dir.join(LOG_FILE);
         let mut f = self.log.lock().unwrap_or_else(|e| e.into_inner());
-        writeln!(f, "{line}").map_err(io(&path))
+        f.write_all(format!("{line}\n").as_bytes())
+            .map_err(io(&path))
     }
 
     /// TensorBoard scalars at `step`.
@@ -974,6 +971,24 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, ProtocolErr
 }
 
 /// Writes through a temporary file beside `path`, synced, then renamed.
+/// The JSON-lines log for appending, without the torn last line that a process killed (or a
+/// disk filled) mid-write left, so every line of it stays readable.
+fn open_log(path: &Path) -> Result<std::fs::File, ProtocolError> {
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .read(true)
+        .append(true)
+        .open(path)
+        .map_err(io(path))?;
+    let mut text = Vec::new();
+    f.read_to_end(&mut text).map_err(io(path))?;
+    let whole = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if whole < text.len() {
+        f.set_len(whole as u64).map_err(io(path))?;
+    }
+    Ok(f)
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
     let tmp = path.with_file_name(format!(
         ".{}.tmp",
@@ -981,10 +996,14 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
             .map(|n| n.to_string_lossy())
             .unwrap_or_default()
     ));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        // A full disk: give the partial file's space back before reporting it.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(&tmp)(e));
     }
     std::fs::rename(&tmp, path).map_err(io(path))
 }
