@@ -1,8 +1,11 @@
-//! A trained model stepping many episodes at once (VLN-CE's vectorised environments): per
-//! wave one [`Model::begin`] over the instructions, then per step one
-//! [`Backbones::encode_frames`] over every running episode's frames and one [`Model::step`],
-//! greedy as [`crate::LearnedPolicy`] is. Episodes that end are dropped from the model's state
-//! ([`RolloutState::retain`]), so a wave shrinks as its episodes STOP.
+//! A trained model stepping many episodes at once (VLN-CE's vectorised environments), greedy
+//! as [`crate::LearnedPolicy`] is. A wave's slots are cut into groups of [`GROUP_SIZE`]
+//! consecutive slots; per wave each group has one [`Model::begin`] over its instructions, then
+//! per step one [`Backbones::encode_frames`] and one [`Model::step`] over its running
+//! episodes, the groups side by side on the cores (one group's arithmetic leaves cores idle).
+//! The grouping follows from the batch size alone, never from the thread count. Episodes that
+//! end are dropped from their group's state ([`RolloutState::retain`]), so a wave shrinks as
+//! its episodes STOP.
 
 use rayon::prelude::*;
 use sasra_env::{Action, EpisodeSpec, Observations, SensorSet};
@@ -32,8 +35,7 @@ impl LearnedAgent {
             model: Arc::clone(&self.model),
             backbones: Arc::clone(&self.backbones),
             observers,
-            state: None,
-            rows: Vec::new(),
+            groups: Vec::new(),
             prev_actions: vec![0; batch],
         })
     }
@@ -55,6 +57,10 @@ impl BatchAgentFactory for LearnedAgent {
     }
 }
 
+/// Slots per model call: a wave's slots `[k * GROUP_SIZE, (k + 1) * GROUP_SIZE)` form group
+/// `k`. Eight is the model's `branch_chunk` at every preset, the most that one call runs at once.
+pub const GROUP_SIZE: usize = 8;
+
 /// A model stepping a wave of episodes greedily, one slot per episode.
 #[derive(Debug)]
 pub struct LearnedBatchPolicy {
@@ -62,11 +68,42 @@ pub struct LearnedBatchPolicy {
     backbones: Arc<Backbones>,
     /// One running map per slot.
     observers: Vec<Observer>,
-    state: Option<RolloutState>,
-    /// The slot of each agent (row) of `state`, ascending.
-    rows: Vec<usize>,
+    /// The wave's groups of slots, in slot order.
+    groups: Vec<Group>,
     /// Per slot: 0 at the start, `1 + a` after action `a`.
     prev_actions: Vec<u8>,
+}
+
+/// One group of a wave: its model state and the slot of each of its agents (rows).
+#[derive(Debug)]
+struct Group {
+    state: RolloutState,
+    /// The slot of each agent (row) of `state`, ascending.
+    rows: Vec<usize>,
+}
+
+impl Group {
+    /// Drops from the state the agents whose slots are not in `slots` (this group's running
+    /// slots, ascending).
+    fn keep(&mut self, slots: &[usize]) -> Result<(), AgentError> {
+        if slots == self.rows.as_slice() {
+            return Ok(());
+        }
+        let rows = slots
+            .iter()
+            .map(|s| {
+                self.rows.binary_search(s).map_err(|_| AgentError::Options {
+                    field: "slots",
+                    problem: format!("slot {s} is not running"),
+                })
+            })
+            .collect::<Result<Vec<usize>, _>>()?;
+        if !rows.is_empty() {
+            self.state.retain(&rows)?;
+        }
+        self.rows = slots.to_vec();
+        Ok(())
+    }
 }
 
 impl LearnedBatchPolicy {
@@ -90,24 +127,35 @@ impl LearnedBatchPolicy {
             observer.reset(&episode.start);
         }
         self.prev_actions.fill(0);
-        self.state = None;
-        let instructions: Vec<&[u32]> = episodes
-            .iter()
-            .map(|e| e.instruction_tokens.as_slice())
-            .collect();
-        self.state = Some(self.model.begin(&instructions).map_err(|e| {
-            let culprit = episodes
-                .iter()
-                .find(|ep| self.model.begin(&[&ep.instruction_tokens]).is_err());
-            match culprit {
-                Some(ep) => AgentError::Options {
-                    field: "instruction",
-                    problem: format!("episode {}: {e}", ep.episode_id),
-                },
-                None => AgentError::Model(e),
-            }
-        })?);
-        self.rows = (0..episodes.len()).collect();
+        self.groups.clear();
+        let groups = episodes
+            .chunks(GROUP_SIZE)
+            .enumerate()
+            .map(|(k, group)| {
+                let instructions: Vec<&[u32]> = group
+                    .iter()
+                    .map(|e| e.instruction_tokens.as_slice())
+                    .collect();
+                let state = self.model.begin(&instructions).map_err(|e| {
+                    let culprit = group
+                        .iter()
+                        .find(|ep| self.model.begin(&[&ep.instruction_tokens]).is_err());
+                    match culprit {
+                        Some(ep) => AgentError::Options {
+                            field: "instruction",
+                            problem: format!("episode {}: {e}", ep.episode_id),
+                        },
+                        None => AgentError::Model(e),
+                    }
+                })?;
+                let first = k * GROUP_SIZE;
+                Ok(Group {
+                    state,
+                    rows: (first..first + group.len()).collect(),
+                })
+            })
+            .collect::<Result<Vec<Group>, AgentError>>()?;
+        self.groups = groups;
         Ok(())
     }
 
@@ -127,21 +175,50 @@ impl LearnedBatchPolicy {
                 problem: format!("{} for {} slots", observations.len(), slots.len()),
             });
         }
-        self.drop_finished(slots)?;
+        if self.groups.is_empty() {
+            return Err(not_started());
+        }
+        if let Some(&s) = slots.iter().find(|&&s| s / GROUP_SIZE >= self.groups.len()) {
+            return Err(AgentError::Options {
+                field: "slots",
+                problem: format!("slot {s} is not running"),
+            });
+        }
+        // Each group's share of `slots` (ascending, so each share is a run of them).
+        let mut shares = vec![0..0; self.groups.len()];
+        for (k, share) in shares.iter_mut().enumerate() {
+            let from = slots.partition_point(|&s| s / GROUP_SIZE < k);
+            let to = slots.partition_point(|&s| s / GROUP_SIZE <= k);
+            *share = from..to;
+        }
+        for (group, share) in self.groups.iter_mut().zip(&shares) {
+            group.keep(&slots[share.clone()])?;
+        }
         self.observe(slots, observations)?;
-        let frames: Vec<StepObs> = slots
-            .iter()
-            .zip(observations)
-            .map(|(&s, obs)| self.observers[s].step_obs(obs))
-            .collect();
-        let feats = self.backbones.encode_frames(&frames)?;
-        let maps: Vec<f32> = slots
-            .iter()
-            .flat_map(|&s| self.observers[s].map_tokens().iter().copied())
-            .collect();
-        let prev: Vec<u8> = slots.iter().map(|&s| self.prev_actions[s]).collect();
-        let state = self.state.as_mut().ok_or_else(not_started)?;
-        Ok(self.model.step(state, &feats, &maps, &prev)?)
+        let (model, backbones) = (&self.model, &self.backbones);
+        let (observers, prev_actions) = (&self.observers, &self.prev_actions);
+        let per_group = self
+            .groups
+            .par_iter_mut()
+            .zip(shares)
+            .filter(|(_, share)| !share.is_empty())
+            .map(|(group, share)| {
+                let (slots, observations) = (&slots[share.clone()], &observations[share]);
+                let frames: Vec<StepObs> = slots
+                    .iter()
+                    .zip(observations)
+                    .map(|(&s, obs)| observers[s].step_obs(obs))
+                    .collect();
+                let feats = backbones.encode_frames(&frames)?;
+                let maps: Vec<f32> = slots
+                    .iter()
+                    .flat_map(|&s| observers[s].map_tokens().iter().copied())
+                    .collect();
+                let prev: Vec<u8> = slots.iter().map(|&s| prev_actions[s]).collect();
+                Ok(model.step(&mut group.state, &feats, &maps, &prev)?)
+            })
+            .collect::<Result<Vec<Vec<[f32; 4]>>, AgentError>>()?;
+        Ok(per_group.into_iter().flatten().collect())
     }
 
     /// The greedy action of each slot in `slots` (the first of equal logits, as
@@ -164,26 +241,6 @@ impl LearnedBatchPolicy {
                 Action::from_index(best).unwrap_or(Action::Stop)
             })
             .collect())
-    }
-
-    /// Drops from the model's state the agents whose slots are not in `slots`.
-    fn drop_finished(&mut self, slots: &[usize]) -> Result<(), AgentError> {
-        let state = self.state.as_mut().ok_or_else(not_started)?;
-        if slots == self.rows.as_slice() {
-            return Ok(());
-        }
-        let rows = slots
-            .iter()
-            .map(|s| {
-                self.rows.binary_search(s).map_err(|_| AgentError::Options {
-                    field: "slots",
-                    problem: format!("slot {s} is not running"),
-                })
-            })
-            .collect::<Result<Vec<usize>, _>>()?;
-        state.retain(&rows)?;
-        self.rows = slots.to_vec();
-        Ok(())
     }
 
     /// Each slot's observations into its map, the slots in parallel.

@@ -20,10 +20,10 @@ use burn::nn::{
     Dropout, DropoutConfig, Embedding, EmbeddingConfig, LayerNorm, LayerNormConfig, Linear,
     LinearConfig,
 };
-use burn::tensor::{Bool, Device, Tensor, TensorData};
+use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use crate::data::InstructionBatch;
-use crate::fused::softmax_last;
+use crate::fused::{attention_inference, softmax_last};
 use crate::ModelConfig;
 
 /// Layer-norm epsilon of every block (torch's default).
@@ -154,11 +154,63 @@ impl CrossAttentionLayer {
         memory: Tensor<3>,
         memory_pad: Tensor<2, Bool>,
     ) -> Tensor<3> {
-        let attended = attend(&self.mha, x.clone(), memory, Some(memory_pad), None);
+        self.forward_projected(x, self.project_memory(memory), memory_pad)
+    }
+
+    /// The keys and values of `memory` `[batch, tokens, hidden]`: what [`Self::forward`]
+    /// computes from it, to be computed once for a memory that many steps attend to.
+    pub fn project_memory(&self, memory: Tensor<3>) -> ProjectedMemory {
+        ProjectedMemory {
+            keys: split_heads(&self.mha, &self.mha.key, memory.clone()),
+            values: split_heads(&self.mha, &self.mha.value, memory),
+        }
+    }
+
+    /// [`Self::forward`] over a memory already projected by [`Self::project_memory`].
+    pub fn forward_projected(
+        &self,
+        x: Tensor<3>,
+        memory: ProjectedMemory,
+        memory_pad: Tensor<2, Bool>,
+    ) -> Tensor<3> {
+        let attended = attend_cached(
+            &self.mha,
+            x.clone(),
+            memory.keys,
+            memory.values,
+            Some(memory_pad),
+        );
         let attended = self.dropout.forward(attended);
         let y = self.norm_1.forward(x + attended);
         let ff = self.dropout.forward(self.pwff.forward(y.clone()));
         self.norm_2.forward(y + ff)
+    }
+}
+
+/// A cross-attention's keys and values of its memory, `[batch, heads, tokens, d_k]` each.
+#[derive(Clone, Debug)]
+pub struct ProjectedMemory {
+    /// The keys.
+    pub keys: Tensor<4>,
+    /// The values.
+    pub values: Tensor<4>,
+}
+
+impl ProjectedMemory {
+    /// The rows `start..start + len` of the batch.
+    pub fn narrow(&self, start: usize, len: usize) -> Self {
+        Self {
+            keys: self.keys.clone().narrow(0, start, len),
+            values: self.values.clone().narrow(0, start, len),
+        }
+    }
+
+    /// The rows `idx` of the batch, in that order.
+    pub fn select(&self, idx: &Tensor<1, Int>) -> Self {
+        Self {
+            keys: self.keys.clone().select(0, idx.clone()),
+            values: self.values.clone().select(0, idx.clone()),
+        }
     }
 }
 
@@ -234,6 +286,12 @@ fn attend_projected(
 ) -> Tensor<3> {
     let [b, q, hidden] = query.dims();
     let query = split_heads(mha, &mha.query, query).mul_scalar(1.0 / (mha.d_k as f32).sqrt());
+    if attn_mask.is_none() {
+        let fill = mha.min_float as f32;
+        if let Some(context) = attention_inference(&query, &keys, &values, key_pad.as_ref(), fill) {
+            return mha.output.forward(context);
+        }
+    }
     let mut scores = query.matmul(keys.transpose());
     if let Some(pad) = key_pad {
         let [_, len] = pad.dims();

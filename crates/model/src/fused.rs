@@ -19,8 +19,9 @@ use burn::backend::autodiff::ops::{unary, Backward, Ops, OpsKind};
 use burn::backend::ops::ActivationOps;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{backend_extension, Autodiff, Backend, Dispatch, DispatchDevice, Flex};
-use burn::tensor::{activation, Bytes, DType, Tensor};
+use burn::tensor::{activation, Bool, Bytes, DType, Tensor, TensorData};
 use burn_flex::{FlexTensor, Layout};
+use multiversion::multiversion;
 use rayon::prelude::*;
 
 /// Rows of a softmax handed to one rayon task.
@@ -71,7 +72,10 @@ fn map_rows<const N: usize>(
 }
 
 /// One row: `o = exp(x - max) / sum`, with [`exp`] (Flex's softmax calls the scalar libm
-/// `expf` per element, the largest single cost of a training step before this).
+/// `expf` per element, the largest single cost of a training step before this). Compiled
+/// twice, for the baseline x86-64 (4 lanes) and for AVX2 (8 lanes), chosen at run time; Rust
+/// never fuses a multiply and an add, so both give the same bits.
+#[multiversion(targets("x86_64+avx2+fma"))]
 fn softmax_row(x: &[f32], o: &mut [f32]) {
     let mut lanes = [f32::NEG_INFINITY; 8];
     let chunks = x.chunks_exact(8);
@@ -218,6 +222,129 @@ pub fn softmax_last<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     }
 }
 
+/// Attention without autodiff on the CPU (stepping agents, never training): per (batch, head)
+/// one task computes `scores = q k^T`, fills the masked keys' scores with `fill`, takes the
+/// softmax of each row and multiplies by `v`, in a buffer of one head's scores that stays in
+/// cache. burn's path materialises every head's scores at once (20 MB for SLAM-T's 400 x 400
+/// per head at 8 agents) and sweeps them four times. The arithmetic is the same: the same
+/// `gemm` kernels, the same [`softmax_row`].
+///
+/// `q` `[batch, heads, queries, d_k]` (already scaled), `k` and `v` `[batch, heads, len, d_k]`,
+/// `key_pad` `[batch, len]` (true = masked). Returns the context `[batch, queries, heads * d_k]`,
+/// or `None` where this path does not apply (an autodiff or non-Flex device, or a tensor that
+/// is not f32), for the caller to take burn's.
+pub fn attention_inference(
+    q: &Tensor<4>,
+    k: &Tensor<4>,
+    v: &Tensor<4>,
+    key_pad: Option<&Tensor<2, Bool>>,
+    fill: f32,
+) -> Option<Tensor<3>> {
+    if !on_flex(q) || q.device().is_autodiff() {
+        return None;
+    }
+    let [b, heads, nq, dk] = q.dims();
+    let [_, _, len, _] = k.dims();
+    let f32s = |t: &Tensor<4>| t.clone().into_data().try_into_vec::<f32>().ok();
+    let (qd, kd, vd) = (f32s(q)?, f32s(k)?, f32s(v)?);
+    let pad = match key_pad {
+        Some(p) => p.clone().into_data().try_into_vec::<bool>().ok()?,
+        None => vec![false; b * len],
+    };
+    let heads_out: Vec<Vec<f32>> = (0..b * heads)
+        .into_par_iter()
+        .map(|bh| {
+            let (qh, kh, vh) = (
+                &qd[bh * nq * dk..(bh + 1) * nq * dk],
+                &kd[bh * len * dk..(bh + 1) * len * dk],
+                &vd[bh * len * dk..(bh + 1) * len * dk],
+            );
+            let masked = &pad[(bh / heads) * len..(bh / heads + 1) * len];
+            let mut scores = vec![0f32; nq * len];
+            matmul(nq, len, dk, qh, (dk, 1), kh, (1, dk), &mut scores);
+            let mut row = vec![0f32; len];
+            for s in scores.chunks_exact_mut(len) {
+                for (x, &m) in s.iter_mut().zip(masked) {
+                    if m {
+                        *x = fill;
+                    }
+                }
+                row.copy_from_slice(s);
+                softmax_row(&row, s);
+            }
+            let mut out = vec![0f32; nq * dk];
+            matmul(nq, dk, len, &scores, (len, 1), vh, (dk, 1), &mut out);
+            out
+        })
+        .collect();
+    let hidden = heads * dk;
+    let mut context = vec![0f32; b * nq * hidden];
+    for (bh, out) in heads_out.iter().enumerate() {
+        let (batch, head) = (bh / heads, bh % heads);
+        for (i, o) in out.chunks_exact(dk).enumerate() {
+            let at = (batch * nq + i) * hidden + head * dk;
+            context[at..at + dk].copy_from_slice(o);
+        }
+    }
+    Some(Tensor::from_data(
+        TensorData::new(context, [b, nq, hidden]),
+        &q.device(),
+    ))
+}
+
+/// `dst = lhs * rhs` for `m x k` by `k x n` matrices given by their (row, column) strides,
+/// into a row-major `m x n` `dst`, with the `gemm` crate (burn's own matmul kernel) on the
+/// calling thread.
+#[allow(clippy::too_many_arguments)]
+fn matmul(
+    m: usize,
+    n: usize,
+    k: usize,
+    lhs: &[f32],
+    (lhs_rs, lhs_cs): (usize, usize),
+    rhs: &[f32],
+    (rhs_rs, rhs_cs): (usize, usize),
+    dst: &mut [f32],
+) {
+    let last = |rs: usize, cs: usize, rows: usize, cols: usize| (rows - 1) * rs + (cols - 1) * cs;
+    assert!(
+        m > 0
+            && n > 0
+            && k > 0
+            && dst.len() >= m * n
+            && lhs.len() > last(lhs_rs, lhs_cs, m, k)
+            && rhs.len() > last(rhs_rs, rhs_cs, k, n),
+        "matmul: slices too short for their strides"
+    );
+    // SAFETY: the assertion above keeps every element that gemm reads (`lhs`: rows `< m`,
+    // columns `< k`; `rhs`: rows `< k`, columns `< n`) and writes (`dst`: `m x n` row-major)
+    // inside its slice; `dst` is borrowed mutably, so it aliases neither input.
+    #[allow(unsafe_code)]
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            dst.as_mut_ptr(),
+            1,
+            n as isize,
+            false,
+            lhs.as_ptr(),
+            lhs_cs as isize,
+            lhs_rs as isize,
+            rhs.as_ptr(),
+            rhs_cs as isize,
+            rhs_rs as isize,
+            0.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,6 +388,38 @@ mod tests {
             assert!(g_ours.iter().any(|&g| g.abs() > 1e-3), "a real gradient");
             assert_close("backward", &g_ours, &g_theirs);
         }
+    }
+
+    #[test]
+    fn inference_attention_equals_burns_ops_and_keeps_to_inference() {
+        // Lengths that are not multiples of the kernels' tiles, some keys masked in each row.
+        let device = crate::backend::cpu();
+        let (b, heads, nq, len, dk) = (3, 2, 9, 13, 4);
+        let q = Tensor::<4>::random([b, heads, nq, dk], Distribution::Normal(0.0, 1.0), &device);
+        let k = Tensor::<4>::random([b, heads, len, dk], Distribution::Normal(0.0, 1.0), &device);
+        let v = Tensor::<4>::random([b, heads, len, dk], Distribution::Normal(0.0, 1.0), &device);
+        let pad = Tensor::<2>::random([b, len], Distribution::Default, &device).greater_elem(0.7);
+        let fill = -1.0e4;
+        let ours = attention_inference(&q, &k, &v, Some(&pad), fill).expect("the CPU path");
+        let scores = q
+            .clone()
+            .matmul(k.clone().transpose())
+            .mask_fill(pad.clone().reshape([b, 1, 1, len]), fill);
+        let theirs = softmax_last(scores)
+            .matmul(v.clone())
+            .swap_dims(1, 2)
+            .reshape([b, nq, heads * dk]);
+        assert_close("context", &values(ours), &values(theirs));
+        let unmasked = attention_inference(&q, &k, &v, None, fill).expect("the CPU path");
+        let plain = softmax_last(q.clone().matmul(k.clone().transpose()))
+            .matmul(v.clone())
+            .swap_dims(1, 2)
+            .reshape([b, nq, heads * dk]);
+        assert_close("unmasked", &values(unmasked), &values(plain));
+        // Never under autodiff: training takes burn's ops, whose gradients it needs.
+        let train = crate::backend::train_device();
+        let on = |t: &Tensor<4>| Tensor::<4>::from_data(t.to_data(), &train);
+        assert!(attention_inference(&on(&q), &on(&k), &on(&v), None, fill).is_none());
     }
 
     #[test]

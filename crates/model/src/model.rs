@@ -9,7 +9,7 @@ use crate::baselines::{CmaNet, Seq2SeqNet};
 use crate::config::{ModelKind, DEPTH_GRID, RGB_GRID};
 use crate::data::{check_maps, check_prev_actions, EpisodeBatch, FrameFeatures, InstructionBatch};
 use crate::glove::WordEmbeddings;
-use crate::sasra::{flatten_step, DecoderCache, SasraNet};
+use crate::sasra::{flatten_step, DecoderCache, FuseMemory, SasraNet};
 use crate::{seeded, tensor_to_vec, ModelConfig, ModelError};
 
 /// One agent (SASRA, an ablation, or a baseline) as a burn module. Exactly one of the
@@ -42,7 +42,8 @@ pub struct RolloutState {
 #[derive(Clone, Debug)]
 enum Rollout {
     Sasra {
-        v: Tensor<3>,
+        /// `v` projected once for the step's two cross-attentions.
+        memory: FuseMemory,
         v_pad: Tensor<2, Bool>,
         hidden: Tensor<2>,
         cache: DecoderCache,
@@ -87,13 +88,13 @@ impl RolloutState {
         };
         match &mut self.inner {
             Rollout::Sasra {
-                v,
+                memory,
                 v_pad,
                 hidden,
                 cache,
             } => {
-                let idx = idx(&v.device());
-                *v = v.clone().select(0, idx.clone());
+                let idx = idx(&hidden.device());
+                *memory = memory.select(&idx);
                 *v_pad = v_pad.clone().select(0, idx.clone());
                 *hidden = hidden.clone().select(0, idx.clone());
                 cache.select(&idx);
@@ -283,7 +284,7 @@ impl Model {
                 let v = net.language_encoder.forward(&ins);
                 Rollout::Sasra {
                     cache: net.decoder.begin(&v),
-                    v,
+                    memory: net.project_memory(v),
                     v_pad: ins.pad_mask,
                     hidden: Tensor::zeros([instructions.len(), self.cfg.hidden], &device),
                 }
@@ -353,7 +354,7 @@ impl Model {
         let logits = match (&mut state.inner, &self.sasra, &self.seq2seq, &self.cma) {
             (
                 Rollout::Sasra {
-                    v,
+                    memory,
                     v_pad,
                     hidden,
                     cache,
@@ -363,11 +364,11 @@ impl Model {
                 _,
             ) => {
                 let ve = in_chunks(n, cfg.branch_chunk, |s, len| {
-                    net.fuse(
+                    net.fuse_projected(
                         rgb.clone().narrow(0, s, len),
                         depth.clone().narrow(0, s, len),
                         maps.clone().map(|m| m.narrow(0, s, len)),
-                        v.clone().narrow(0, s, len),
+                        memory.narrow(s, len),
                         v_pad.clone().narrow(0, s, len),
                     )
                 });

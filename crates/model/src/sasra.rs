@@ -14,7 +14,7 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use crate::blocks::{
     attend_cached, causal_mask, encoder_config, self_attend, sinusoidal, split_heads,
-    CrossAttentionLayer, LanguageEncoder, LAYER_NORM_EPS,
+    CrossAttentionLayer, LanguageEncoder, ProjectedMemory, LAYER_NORM_EPS,
 };
 use crate::config::{Ablation, DEPTH_GRID, PREV_ACTION_VOCAB};
 use crate::ModelConfig;
@@ -83,8 +83,18 @@ impl SlamT {
 
     /// `[batch, tokens, map_channels]`, `v` `[batch, words, hidden]` -> `[batch, tokens, hidden]`.
     pub fn forward(&self, maps: Tensor<3>, v: Tensor<3>, v_pad: Tensor<2, Bool>) -> Tensor<3> {
+        self.forward_projected(maps, self.cross_attn.project_memory(v), v_pad)
+    }
+
+    /// [`Self::forward`] with `v` already projected by the cross-attention.
+    pub fn forward_projected(
+        &self,
+        maps: Tensor<3>,
+        v: ProjectedMemory,
+        v_pad: Tensor<2, Bool>,
+    ) -> Tensor<3> {
         let (ss, gpe) = self.map.forward(maps);
-        self.cross_attn.forward(ss + gpe, v, v_pad)
+        self.cross_attn.forward_projected(ss + gpe, v, v_pad)
     }
 }
 
@@ -155,9 +165,20 @@ impl RgbdLinguisticTransformer {
         v: Tensor<3>,
         v_pad: Tensor<2, Bool>,
     ) -> Tensor<3> {
+        self.forward_projected(rgb, depth, self.cross_attn.project_memory(v), v_pad)
+    }
+
+    /// [`Self::forward`] with `v` already projected by the cross-attention.
+    pub fn forward_projected(
+        &self,
+        rgb: Tensor<4>,
+        depth: Tensor<4>,
+        v: ProjectedMemory,
+        v_pad: Tensor<2, Bool>,
+    ) -> Tensor<3> {
         let lpe = self.lpe();
         let is = self_attend(&self.self_attn, self.fuse(rgb, depth) + lpe.clone(), None);
-        self.cross_attn.forward(is + lpe, v, v_pad)
+        self.cross_attn.forward_projected(is + lpe, v, v_pad)
     }
 }
 
@@ -375,17 +396,71 @@ impl SasraNet {
         v: Tensor<3>,
         v_pad: Tensor<2, Bool>,
     ) -> Tensor<2> {
-        let i = self.rgbd.forward(rgb, depth, v.clone(), v_pad.clone());
+        self.fuse_projected(rgb, depth, maps, self.project_memory(v), v_pad)
+    }
+
+    /// `v` as the two cross-attentions of a step attend to it (once per episode when
+    /// stepping).
+    pub fn project_memory(&self, v: Tensor<3>) -> FuseMemory {
+        FuseMemory {
+            slam_t: self
+                .slam_t
+                .as_ref()
+                .map(|slam_t| slam_t.cross_attn.project_memory(v.clone())),
+            rgbd: self.rgbd.cross_attn.project_memory(v),
+        }
+    }
+
+    /// [`Self::fuse`] with `v` already projected ([`Self::project_memory`]).
+    pub fn fuse_projected(
+        &self,
+        rgb: Tensor<4>,
+        depth: Tensor<4>,
+        maps: Option<Tensor<3>>,
+        v: FuseMemory,
+        v_pad: Tensor<2, Bool>,
+    ) -> Tensor<2> {
+        let i = self
+            .rgbd
+            .forward_projected(rgb, depth, v.rgbd, v_pad.clone());
         let i = i.mean_dim(1).squeeze_dim::<2>(1);
-        match (&self.slam_t, maps) {
-            (Some(slam_t), Some(maps)) => {
+        match (&self.slam_t, maps, v.slam_t) {
+            (Some(slam_t), Some(maps), Some(v)) => {
                 let s = slam_t
-                    .forward(maps, v, v_pad)
+                    .forward_projected(maps, v, v_pad)
                     .mean_dim(1)
                     .squeeze_dim::<2>(1);
                 Tensor::cat(vec![s, i], 1)
             }
             _ => i,
+        }
+    }
+}
+
+/// `v` projected by SASRA's two cross-attentions to it (SLAM-T's, absent under `no-sm`, and
+/// the RGBD transformer's).
+#[derive(Clone, Debug)]
+pub struct FuseMemory {
+    /// SLAM-T's keys and values of `v`.
+    pub slam_t: Option<ProjectedMemory>,
+    /// The RGBD transformer's keys and values of `v`.
+    pub rgbd: ProjectedMemory,
+}
+
+impl FuseMemory {
+    /// The rows `start..start + len` of the batch.
+    pub fn narrow(&self, start: usize, len: usize) -> Self {
+        Self {
+            slam_t: self.slam_t.as_ref().map(|m| m.narrow(start, len)),
+            rgbd: self.rgbd.narrow(start, len),
+        }
+    }
+
+    /// The rows `idx` of the batch, in that order.
+    pub fn select(&self, idx: &Tensor<1, Int>) -> Self {
+        Self {
+            slam_t: self.slam_t.as_ref().map(|m| m.select(idx)),
+            rgbd: self.rgbd.select(idx),
         }
     }
 }
