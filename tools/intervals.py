@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """SR with its 95% Wilson interval and SPL / nDTW / NE means with 95% bootstrap intervals
-(10,000 resamples of the episodes, seed 0) from `sasra eval`'s episodes.jsonl files.
+(10,000 resamples of the episodes, seed 0) from `sasra eval`'s episodes.jsonl files (or
+gzipped copies, `.jsonl.gz`).
 
     python3 tools/intervals.py runs/a/episodes.jsonl [more episodes.jsonl ...]
     python3 tools/intervals.py --paired runs/a/episodes.jsonl runs/b/episodes.jsonl
@@ -8,10 +9,18 @@
 
 Dev tooling for the README's tables; prints one Markdown row per file.
 """
+import gzip
 import json
 import math
 import random
 import sys
+
+
+def lines(path):
+    """The lines of an episodes.jsonl, plain or gzipped (`.gz`)."""
+    if path.endswith(".gz"):
+        return gzip.open(path, "rt")
+    return open(path)
 
 
 def wilson(k, n, z=1.959964):
@@ -35,7 +44,7 @@ def main():
     print("| file | episodes | SR [95% Wilson] | SPL [95% bootstrap] | nDTW | NE (m) | OS | steps |")
     print("|---|---|---|---|---|---|---|---|")
     for path in sys.argv[1:]:
-        rows = [json.loads(l) for l in open(path) if l.strip()]
+        rows = [json.loads(l) for l in lines(path) if l.strip()]
         n = len(rows)
         get = lambda k: [float(r[k]) for r in rows]
         k = int(sum(get("success")))
@@ -56,7 +65,7 @@ def main():
 def paired(a_path, b_path, reps=10000, seed=0):
     """Mean difference a - b of success and SPL over the episodes both files hold, with a 95%
     bootstrap interval over those episodes (paired: the same resampled episodes for both)."""
-    load = lambda p: {r["episode_id"]: r for r in map(json.loads, open(p)) if r}
+    load = lambda p: {r["episode_id"]: r for r in map(json.loads, lines(p)) if r}
     a, b = load(a_path), load(b_path)
     ids = sorted(set(a) & set(b))
     rng = random.Random(seed)

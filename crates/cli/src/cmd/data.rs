@@ -21,12 +21,11 @@ fn gen(preset: PresetArg, seed: u64, out: &Path) -> Result<()> {
         PresetArg::Paper => Preset::Paper,
     }
     .config();
-    let bar = super::progress::bar(0, "houses");
+    let progress = super::progress::Progress::new("houses");
     let summary = generate_benchmark(&cfg, seed, out, &|_stage, done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
+        progress.update(done, total)
     })?;
-    bar.finish_and_clear();
+    progress.finish();
     let files: Vec<PathBuf> = summary
         .splits
         .iter()

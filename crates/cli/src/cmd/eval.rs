@@ -145,12 +145,9 @@ pub fn run_batched(
 fn with_bar(
     work: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> Result<Aggregate>,
 ) -> Result<Aggregate> {
-    let bar = super::progress::bar(0, "episodes");
-    let stats = work(&|done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })?;
-    bar.finish_and_clear();
+    let progress = super::progress::Progress::new("episodes");
+    let stats = work(&|done, total| progress.update(done, total))?;
+    progress.finish();
     Ok(stats)
 }
 

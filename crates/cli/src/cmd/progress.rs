@@ -1,6 +1,13 @@
-//! Progress bars on stderr for long work; hidden when stderr is not a terminal.
+//! Progress of long work on stderr: a bar on a terminal; elsewhere (a job under nohup or a
+//! scheduler, a pipe) a plain line every 10 s and one at the end, so a log shows it moving.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Seconds between two plain progress lines.
+const LINE_EVERY_S: f64 = 10.0;
 
 /// A bar of `total` steps labelled `what`.
 pub fn bar(total: u64, what: &str) -> ProgressBar {
@@ -9,4 +16,91 @@ pub fn bar(total: u64, what: &str) -> ProgressBar {
     ))
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     ProgressBar::new(total).with_style(style)
+}
+
+/// Progress counted in `what` (episodes, houses).
+pub struct Progress {
+    what: String,
+    bar: Option<ProgressBar>,
+    plain: Mutex<Plain>,
+}
+
+struct Plain {
+    started: Instant,
+    last_line: Option<Instant>,
+    message: String,
+    done: usize,
+    total: usize,
+}
+
+impl Progress {
+    /// Progress in `what`: a bar where stderr is a terminal, plain lines otherwise.
+    pub fn new(what: &str) -> Progress {
+        let tty = std::io::stderr().is_terminal();
+        Progress {
+            what: what.to_owned(),
+            bar: tty.then(|| bar(0, what)),
+            plain: Mutex::new(Plain {
+                started: Instant::now(),
+                last_line: None,
+                message: String::new(),
+                done: 0,
+                total: 0,
+            }),
+        }
+    }
+
+    /// `done` of `total`.
+    pub fn update(&self, done: usize, total: usize) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+            return;
+        }
+        let mut p = self.plain.lock().unwrap_or_else(|e| e.into_inner());
+        (p.done, p.total) = (done, total);
+        let due = p
+            .last_line
+            .is_none_or(|t| t.elapsed().as_secs_f64() >= LINE_EVERY_S);
+        if due || (done == total && total > 0) {
+            p.last_line = Some(Instant::now());
+            eprintln!("{}", line(&self.what, &p));
+        }
+    }
+
+    /// A note shown beside the count (the stage, the loss).
+    pub fn message(&self, message: String) {
+        match &self.bar {
+            Some(bar) => bar.set_message(message),
+            None => self.plain.lock().unwrap_or_else(|e| e.into_inner()).message = message,
+        }
+    }
+
+    /// Clears the bar (a plain log keeps its last line).
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// `episodes: 120/1839 (6.5%), 48 s elapsed, 2.5/s, eta 688 s`.
+fn line(what: &str, p: &Plain) -> String {
+    let secs = p.started.elapsed().as_secs_f64();
+    let rate = p.done as f64 / secs.max(1e-9);
+    let eta = if rate > 0.0 {
+        format!("{:.0} s", p.total.saturating_sub(p.done) as f64 / rate)
+    } else {
+        "unknown".to_owned()
+    };
+    let pct = 100.0 * p.done as f64 / (p.total.max(1) as f64);
+    let note = if p.message.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", p.message)
+    };
+    format!(
+        "{what}: {}/{} ({pct:.1}%){note}, {secs:.0} s elapsed, {rate:.1}/s, eta {eta}",
+        p.done, p.total
+    )
 }

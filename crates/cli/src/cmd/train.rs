@@ -224,16 +224,15 @@ fn fixed_iterations(a: &TrainArgs, model: ModelConfig) -> Result<()> {
         seed: a.seed,
         word_embeddings: a.embeddings.clone(),
     };
-    let bar = super::progress::bar(0, "episodes");
+    let progress = super::progress::Progress::new("steps");
     let report = train(&opts, &|p: Progress| {
-        bar.set_length(p.total as u64);
-        bar.set_position(p.done as u64);
         match p.loss {
-            Some(loss) => bar.set_message(format!("train, loss {loss:.4}")),
-            None => bar.set_message(p.stage),
+            Some(loss) => progress.message(format!("train, loss {loss:.4}")),
+            None => progress.message(p.stage.to_string()),
         }
+        progress.update(p.done, p.total);
     })?;
-    bar.finish_and_clear();
+    progress.finish();
     say!(
         "trained {} ({} trainable parameters) on {} episodes ({} steps) for {} iterations: loss {:.4} -> {:.4}",
         a.model,
