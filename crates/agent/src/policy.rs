@@ -49,6 +49,7 @@ impl LearnedAgent {
         let source = serde_json::json!({
             "checkpoint": checkpoint,
             "weights_fnv1a": sasra_model::file_digest(checkpoint)?,
+            "backbones_fnv1a": sasra_model::file_digest(&backbones_file)?,
         });
         LearnedAgent::new(model, backbones, &MapConfig::default(), env, source)
     }

@@ -89,6 +89,29 @@ fn train_then_eval_a_learned_agent_end_to_end() {
             .unwrap();
     assert_eq!(stats["num_episodes"], 18, "{stats}");
 
+    // An evaluation is of these weights and these backbones: other backbones beside the same
+    // checkpoint make another agent, whose run does not resume this one's results.
+    let backbones = dir.join("run/backbones.safetensors");
+    let good = std::fs::read(&backbones).unwrap();
+    let mut other = good.clone();
+    *other.last_mut().unwrap() ^= 1;
+    std::fs::write(&backbones, &other).unwrap();
+    let err = sasra_fails(&[
+        "eval",
+        "--agent",
+        "cma",
+        "--checkpoint",
+        &ckpt,
+        "--split",
+        &d("bench/val_unseen"),
+        "--scenes",
+        &d("bench/scenes"),
+        "--out",
+        &d("eval"),
+    ]);
+    assert!(err.contains("backbones_fnv1a"), "{err}");
+    std::fs::write(&backbones, &good).unwrap();
+
     // The checkpoint holds a CMA model: asking for SASRA is refused, naming both.
     let err = sasra_fails(&[
         "eval",
@@ -104,6 +127,34 @@ fn train_then_eval_a_learned_agent_end_to_end() {
         &d("eval2"),
     ]);
     assert!(err.contains("cma") && err.contains("sasra"), "{err}");
+
+    // Corrupt weights beside a good config and good backbones: the error names the file and
+    // what is wrong with it.
+    let bad = dir.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    for f in ["config.json", "backbones.safetensors"] {
+        std::fs::copy(dir.join("run").join(f), bad.join(f)).unwrap();
+    }
+    let weights = std::fs::read(dir.join("run/checkpoint.safetensors")).unwrap();
+    let bad_ckpt = bad.join("checkpoint.safetensors");
+    std::fs::write(&bad_ckpt, &weights[..weights.len() / 2]).unwrap();
+    let err = sasra_fails(&[
+        "eval",
+        "--agent",
+        "cma",
+        "--checkpoint",
+        &bad_ckpt.to_string_lossy(),
+        "--split",
+        &d("bench/val_unseen"),
+        "--scenes",
+        &d("bench/scenes"),
+        "--out",
+        &d("eval-bad"),
+    ]);
+    assert!(
+        err.contains("bad/checkpoint.safetensors") && err.contains("SafeTensors error"),
+        "{err}"
+    );
 
     // A config that no longer fits the weights: the error names the tensor.
     let cfg_path = dir.join("run/config.json");
@@ -184,10 +235,7 @@ fn learned_agent_errors_are_clear() {
         "{err}"
     );
 
-    // A corrupt weights file beside a good config.
-    let ckpt_dir = dir.join("bad");
-    std::fs::create_dir_all(&ckpt_dir).unwrap();
-    sasra(&["train", "--help"]);
+    // A split that is not there: the error names it.
     let err = sasra_fails(&[
         "train",
         "--model",
@@ -205,7 +253,10 @@ fn learned_agent_errors_are_clear() {
         "--iterations",
         "1",
     ]);
-    assert!(err.contains("none"), "{err}");
+    assert!(
+        err.contains(&d("none")) && err.contains("no such split file or directory"),
+        "{err}"
+    );
     let err = sasra_fails(&[
         "train",
         "--model",
@@ -221,7 +272,10 @@ fn learned_agent_errors_are_clear() {
         "--iterations",
         "1",
     ]);
-    assert!(err.contains("ablation") || err.contains("no-sm"), "{err}");
+    assert!(
+        err.contains("`ablation`") && err.contains("sasra only, not cma"),
+        "{err}"
+    );
     let err = sasra_fails(&["bench", "train", "--preset", "tiny", "somewhere"]);
     assert!(err.contains("no scene"), "{err}");
     let err = sasra_fails(&["bench", "map"]);

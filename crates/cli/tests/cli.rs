@@ -236,4 +236,42 @@ fn demo_writes_frames_and_a_map() {
     assert!(out.join("map.png").exists());
     assert!(out.join("frames").join("000.png").exists());
     assert!(out.join("house").join("house.json").exists());
+
+    // Again in the same directory with another seed: the rerun replaces what the first made
+    // (its evaluations included, which would otherwise be refused as changed options).
+    let frames = |d: &std::path::Path| std::fs::read_dir(d.join("frames")).unwrap().count();
+    let house = std::fs::read(out.join("house/house.json")).unwrap();
+    let again = sasra(&[
+        "demo",
+        "--seed",
+        "5",
+        "--size",
+        "24",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(again.contains("house 5"), "{again}");
+    assert!(std::fs::read(out.join("house/house.json")).unwrap() != house);
+    let fresh = dir.join("fresh");
+    sasra(&[
+        "demo",
+        "--seed",
+        "5",
+        "--size",
+        "24",
+        "--out",
+        fresh.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        frames(&out),
+        frames(&fresh),
+        "frames of the first run were left"
+    );
+
+    // A directory that is not a demo's is not emptied.
+    let other = dir.join("other");
+    std::fs::create_dir_all(other.join("eval")).unwrap();
+    let err = sasra_fails(&["demo", "--size", "24", "--out", other.to_str().unwrap()]);
+    assert!(err.contains("demo.json") && err.contains("eval"), "{err}");
+    assert!(other.join("eval").is_dir());
 }

@@ -6,23 +6,23 @@ mod common;
 use common::{sasra, sasra_fails, temp_dir};
 use std::path::{Path, PathBuf};
 
-fn real(split: &str, suffix: &str) -> Option<PathBuf> {
+/// A real file; a missing one fails the test (never a silent pass).
+fn real(split: &str, suffix: &str) -> PathBuf {
     let f = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/R2R_VLNCE_v1-3_preprocessed")
         .join(split)
         .join(format!("{split}{suffix}.json.gz"));
-    if f.exists() {
-        return Some(f);
-    }
-    eprintln!("note: {} is absent; skipping", f.display());
-    None
+    assert!(
+        f.is_file(),
+        "{} is missing: the real VLN-CE R2R files are expected in ../shared/data beside the repository (CI always has them)",
+        f.display()
+    );
+    f
 }
 
 #[test]
 fn stats_of_the_real_val_unseen_are_the_published_ones() {
-    let Some(f) = real("val_unseen", "") else {
-        return;
-    };
+    let f = real("val_unseen", "");
     let out = sasra(&["data", "stats", f.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let s = &v["stats"];
@@ -41,9 +41,7 @@ fn stats_of_the_real_val_unseen_are_the_published_ones() {
 
 #[test]
 fn convert_keeps_a_real_file_and_refuses_a_broken_one() {
-    let (Some(eps), Some(gt)) = (real("val_seen", ""), real("val_seen", "_gt")) else {
-        return;
-    };
+    let (eps, gt) = (real("val_seen", ""), real("val_seen", "_gt"));
     let dir = temp_dir("data_convert");
     let (a, b) = (
         dir.join("val_seen.json.gz"),

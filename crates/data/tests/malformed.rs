@@ -99,9 +99,12 @@ fn truncated_gzip() {
 fn first_100_bytes_of_a_real_file() {
     let real = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/R2R_VLNCE_v1-3_preprocessed/val_unseen/val_unseen.json.gz");
-    let Ok(bytes) = std::fs::read(&real) else {
-        return eprintln!("note: {} is absent; skipping", real.display());
-    };
+    let bytes = std::fs::read(&real).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}: the real VLN-CE R2R files are expected in ../shared/data beside the repository (CI always has them)",
+            real.display()
+        )
+    });
     let (_dir, path) = bad_file(&bytes[..100]);
     assert!(matches!(
         read_dataset(&path).unwrap_err(),

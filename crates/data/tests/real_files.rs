@@ -7,17 +7,16 @@ use std::time::Instant;
 
 use sasra_data::{read_dataset, read_ground_truth, split_stats, write_dataset, write_ground_truth};
 
-fn data_dir() -> Option<PathBuf> {
+/// The real files' directory; a missing one fails the test (never a silent pass).
+fn data_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/R2R_VLNCE_v1-3_preprocessed");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    eprintln!(
-        "note: {} is absent; skipping the real-file test",
+    assert!(
+        dir.is_dir(),
+        "{} is missing: the real VLN-CE R2R files are expected in ../shared/data beside the repository (CI always has them)",
         dir.display()
     );
-    None
+    dir
 }
 
 fn split_file(dir: &Path, split: &str, suffix: &str) -> PathBuf {
@@ -36,7 +35,7 @@ fn gunzip(path: &Path) -> Vec<u8> {
 /// with the stored `instruction_tokens` (habitat's tokeniser reproduces all of them).
 #[test]
 fn every_split_loads_and_tokenises_as_stored() {
-    let Some(dir) = data_dir() else { return };
+    let dir = data_dir();
     for (split, count) in [
         ("train", 10_819),
         ("val_seen", 778),
@@ -77,7 +76,7 @@ fn every_split_loads_and_tokenises_as_stored() {
 
 #[test]
 fn val_unseen_matches_the_readme() {
-    let Some(dir) = data_dir() else { return };
+    let dir = data_dir();
     let dataset = read_dataset(&split_file(&dir, "val_unseen", "")).unwrap();
     let n = dataset.episodes.len() as f64;
     let geodesic: f64 = dataset
@@ -128,7 +127,7 @@ fn val_unseen_matches_the_readme() {
 
 #[test]
 fn val_seen_ground_truth_loads() {
-    let Some(dir) = data_dir() else { return };
+    let dir = data_dir();
     assert_eq!(
         read_ground_truth(&split_file(&dir, "val_seen", "_gt"))
             .unwrap()
@@ -154,7 +153,7 @@ fn train_round_trip_is_byte_identical() {
 }
 
 fn assert_round_trip(split: &str) {
-    let Some(dir) = data_dir() else { return };
+    let dir = data_dir();
     let tmp = tempfile::tempdir().unwrap();
     let original = split_file(&dir, split, "");
     let ours = tmp.path().join(format!("{split}.json.gz"));
@@ -173,7 +172,7 @@ fn assert_round_trip(split: &str) {
 /// Ground truth keys come back in ascending order, not the file's, so compare as JSON values.
 #[test]
 fn ground_truth_round_trip_keeps_every_value() {
-    let Some(dir) = data_dir() else { return };
+    let dir = data_dir();
     let tmp = tempfile::tempdir().unwrap();
     let original = split_file(&dir, "val_unseen", "_gt");
     let ours = tmp.path().join("val_unseen_gt.json.gz");

@@ -29,10 +29,11 @@ mod tests {
         assert_eq!(v.num_vocab, 2504);
         let real = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../../shared/data/R2R_VLNCE_v1-3_preprocessed/val_unseen/val_unseen.json.gz");
-        if !real.is_file() {
-            eprintln!("skipped: {} is not here", real.display());
-            return;
-        }
+        assert!(
+            real.is_file(),
+            "{} is missing: the real VLN-CE R2R files are expected in ../shared/data beside the repository (CI always has them)",
+            real.display()
+        );
         let dataset = sasra_data::read_dataset(&real).unwrap();
         assert_eq!(dataset.instruction_vocab.word_list, v.word_list);
     }

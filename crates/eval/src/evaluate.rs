@@ -85,6 +85,8 @@ pub(crate) fn open_journal(
 ) -> Result<(BTreeMap<u64, Finished>, Journal), EvalError> {
     let fp = Fingerprint {
         split_file: opts.split_file.clone(),
+        split_fnv1a: resume::file_digest(&opts.split_file)?,
+        gt_fnv1a: resume::file_digest(&gt_file)?,
         gt_file,
         agent,
         seed: opts.seed,

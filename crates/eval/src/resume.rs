@@ -28,6 +28,13 @@ pub struct Fingerprint {
     pub split_file: PathBuf,
     /// The ground-truth file, as given or derived from the split.
     pub gt_file: PathBuf,
+    /// FNV-1a of the split file's bytes (16 hex digits): a split regenerated at the same path
+    /// is another split. Empty in journals written before it was recorded.
+    #[serde(default)]
+    pub split_fnv1a: String,
+    /// FNV-1a of the ground-truth file's bytes.
+    #[serde(default)]
+    pub gt_fnv1a: String,
     /// The agent's [`crate::AgentFactory::identity`]: a built-in agent's name, a learned
     /// agent's name and checkpoint.
     pub agent: serde_json::Value,
@@ -132,6 +139,23 @@ fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
         format!("ground truth {}", stored.gt_file.display()),
         format!("ground truth {}", fp.gt_file.display()),
     );
+    let recorded = |h: &str| {
+        if h.is_empty() {
+            "none recorded".to_owned()
+        } else {
+            h.to_owned()
+        }
+    };
+    differ(
+        stored.split_fnv1a == fp.split_fnv1a,
+        format!("split content {}", recorded(&stored.split_fnv1a)),
+        format!("split content {} (the file changed)", fp.split_fnv1a),
+    );
+    differ(
+        stored.gt_fnv1a == fp.gt_fnv1a,
+        format!("ground-truth content {}", recorded(&stored.gt_fnv1a)),
+        format!("ground-truth content {} (the file changed)", fp.gt_fnv1a),
+    );
     differ(
         stored.agent == fp.agent,
         format!("agent {}", stored.agent),
@@ -153,6 +177,16 @@ fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
         format!("metrics config {:?}", fp.metrics),
     );
     (was.join(", "), now.join(", "))
+}
+
+/// FNV-1a (64-bit) of a file's bytes as 16 hex digits: which file content a run read. (The
+/// same function as `sasra_model::file_digest`; the evaluator depends on no model crate.)
+pub(crate) fn file_digest(path: &Path) -> Result<String, EvalError> {
+    let bytes = std::fs::read(path).map_err(EvalError::io(path))?;
+    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    Ok(format!("{h:016x}"))
 }
 
 /// The whole lines of the journal; a last line without its newline was cut by a kill and is

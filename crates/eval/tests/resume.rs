@@ -105,3 +105,22 @@ fn a_damaged_journal_is_a_clear_error_not_a_silent_rerun() {
     let err = evaluate(&opts, &no_progress).unwrap_err().to_string();
     assert!(err.contains("eval_config.json"), "{err}");
 }
+
+/// A split rewritten at the same path (regenerated with another seed, say) is another split:
+/// its old results are not resumed, and the error says the file changed.
+#[test]
+fn a_split_rewritten_at_the_same_path_is_not_resumed() {
+    let fx = fixture(1, 2);
+    let opts = fx.options(AgentKind::Forward, 0, "out");
+    evaluate(&opts, &no_progress).unwrap();
+    let mut episodes = fx.episodes.clone();
+    for e in &mut episodes {
+        e.instruction.instruction_text = "walk to the goal again".into();
+    }
+    fx.write_split(episodes);
+    let err = evaluate(&opts, &no_progress).unwrap_err().to_string();
+    assert!(
+        err.contains("split content") && err.contains("the file changed"),
+        "{err}"
+    );
+}

@@ -51,10 +51,11 @@ fn after_one_step(mut cfg: ModelConfig, table: &WordEmbeddings, freeze: bool) ->
 #[test]
 fn the_real_glove_table_loads_and_freezes() {
     let path = real_table();
-    if !path.is_file() {
-        eprintln!("skipped: {} is not here", path.display());
-        return;
-    }
+    assert!(
+        path.is_file(),
+        "{} is missing: the real VLN-CE R2R files are expected in ../shared/data beside the repository (CI always has them)",
+        path.display()
+    );
     let table = load_word_embeddings(&path).expect("the real table");
     assert_eq!((table.rows, table.dim), (2504, 50));
     assert!(table.values[..50].iter().all(|&v| v == 0.0), "row 0 is PAD");

@@ -352,3 +352,35 @@ fn resnet_loads_torchvision_layout_safetensors() {
         "{msg}"
     );
 }
+
+/// The parameter counts the README quotes. SASRA at the quick preset has 1,187,668 trainable
+/// parameters, the number the PyTorch twin gives for its own modules
+/// (`python3 tools/sasra_torch.py --params --preset quick`); at the parity fixtures' config, as
+/// many as the twin wrote into `tests/data/parity/checkpoint.safetensors`.
+#[test]
+fn parameter_counts_are_the_twins() {
+    let quick = ModelConfig::preset(ModelKind::Sasra, None, Preset::Quick).unwrap();
+    assert_eq!(quick.num_trainable_params().unwrap(), 1_187_668);
+
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/parity");
+    let cfg: ModelConfig =
+        serde_json::from_slice(&std::fs::read(dir.join("config.json")).unwrap()).unwrap();
+    let bytes = std::fs::read(dir.join("checkpoint.safetensors")).unwrap();
+    let header_len = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + header_len]).unwrap();
+    let in_file: usize = header
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(name, _)| *name != "__metadata__")
+        .map(|(_, t)| {
+            t["shape"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|d| d.as_u64().unwrap() as usize)
+                .product::<usize>()
+        })
+        .sum();
+    assert_eq!(cfg.num_trainable_params().unwrap(), in_file);
+}

@@ -20,10 +20,20 @@ use std::sync::Arc;
 const DISTANCE_RANGE_M: (f32, f32) = (5.0, 20.0);
 const TRIES: usize = 500;
 
+/// What a demo writes in its `--out`, and the marker that says a directory holds one.
+const MADE: [&str; 5] = ["house", "frames", "map.png", "bench", "eval"];
+const MARKER: &str = "demo.json";
+
 pub fn run(a: &DemoArgs) -> Result<()> {
     if a.size == 0 || a.size > 2048 {
         bail!("--size {}: expected 1 to 2048 pixels", a.size);
     }
+    replace_earlier_demo(&a.out)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let marker = serde_json::json!({ "seed": a.seed, "size": a.size });
+    std::fs::write(a.out.join(MARKER), format!("{marker}\n"))
+        .with_context(|| format!("cannot write {}", a.out.join(MARKER).display()))?;
     let house_dir = a.out.join("house");
     let house = generate(a.seed, &GenConfig::default());
     sasra_scene::save_house(&house, &house_dir)?;
@@ -73,15 +83,46 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     benchmark(a)
 }
 
+/// Removes what an earlier demo wrote in `out` (a rerun, with another seed say, replaces it);
+/// refuses a directory that holds one of those names without the demo's marker, which is not
+/// ours to delete.
+fn replace_earlier_demo(out: &Path) -> Result<()> {
+    let present: Vec<&str> = MADE
+        .iter()
+        .copied()
+        .filter(|n| out.join(n).exists())
+        .collect();
+    if present.is_empty() {
+        return Ok(());
+    }
+    if !out.join(MARKER).is_file() {
+        bail!(
+            "{}: holds {} but no {MARKER}, so it is not a demo's directory; \
+             give --out a new or a demo's directory",
+            out.display(),
+            present.join(", ")
+        );
+    }
+    for name in present {
+        let path = out.join(name);
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.with_context(|| format!("cannot remove the earlier {}", path.display()))?;
+    }
+    Ok(())
+}
+
 /// The tiny benchmark, and the three non-learning agents on its val_unseen split.
 fn benchmark(a: &DemoArgs) -> Result<()> {
     let bench = a.out.join("bench");
-    let bar = super::progress::bar(0, "houses");
+    let progress = super::progress::Progress::new("houses");
     generate_benchmark(&Preset::Tiny.config(), a.seed, &bench, &|_, done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
+        progress.update(done, total)
     })?;
-    bar.finish_and_clear();
+    progress.finish();
     let split = bench.join("val_unseen").join("val_unseen.json.gz");
     let scenes = bench.join("scenes");
     let mut rows = Vec::new();
