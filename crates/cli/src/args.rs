@@ -48,6 +48,9 @@ pub enum Command {
     /// Measure the renderer, the geodesic queries, the expert, the semantic map or a training
     /// iteration; prints one JSON line.
     Bench(BenchArgs),
+    /// Draw what a trained agent saw and did in one episode, step by step (the paper's
+    /// Figure 4): a PNG per step, an animated GIF, an overview and the episode as JSON.
+    Show(ShowArgs),
 }
 
 #[derive(Debug, Args)]
@@ -218,6 +221,37 @@ pub struct EvalArgs {
     /// blind agents.
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub batch: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Writes into --out: step_NNN.png (one per action: RGB | depth | semantic | the egocentric semantic map, above the house top-down with the agent's path so far in blue, the reference path in green, the goal in red and the action taken as a glyph), episode.gif (every step, looping), overview.png (--overview steps from the first to the last, like the paper's Figure 4) and episode.json (the instruction, each step's action, the expert's action, position and distance to the goal, and VLN-CE's metrics).\n\nExample:\n  sasra show --checkpoint runs/quick-sasra/best/checkpoint.safetensors --split paper/val_unseen --scenes paper/scenes --episode 7 --out runs/show/7"
+)]
+pub struct ShowArgs {
+    /// The trained model's `checkpoint.safetensors` (with config.json and
+    /// backbones.safetensors beside it).
+    #[arg(long)]
+    pub checkpoint: PathBuf,
+    /// A split directory (holding `<name>.json.gz` and `<name>_gt.json.gz`) or its
+    /// `{split}.json.gz`.
+    #[arg(long)]
+    pub split: PathBuf,
+    /// The directory that episode `scene_id`s are relative to.
+    #[arg(long)]
+    pub scenes: PathBuf,
+    /// The episode's id in the split.
+    #[arg(long)]
+    pub episode: u64,
+    /// Directory for the pictures and episode.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Steps in overview.png, spread evenly from the first to the last (1 to 12).
+    #[arg(long, default_value_t = 6)]
+    pub overview: usize,
+    /// Stop drawing after this many actions (the episode's own end otherwise: STOP or VLN-CE's
+    /// 500-action cap); the metrics are then of the part drawn.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub max_steps: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -108,6 +108,7 @@ fn mix(a: [u8; 3], b: [u8; 3], t: f32) -> [u8; 3] {
 /// A top-down picture: what a downward ray from just under the agent's height meets, in the
 /// mpcat40 palette, lightened where the agent can stand and darkened where it cannot; the
 /// mapping from world to pixels comes with it.
+#[derive(Clone, Debug)]
 pub struct TopDown {
     pub image: Image,
     origin_x: f32,

@@ -59,6 +59,19 @@ impl SemanticMap {
         s
     }
 
+    /// The `2r x 2r` egocentric crop at `pose` as RGB8 `(side, side, pixels)`, in the
+    /// orientation of [`Self::to_ascii`] (row 0 farthest ahead) and the colours of
+    /// [`Self::to_rgb`]: what SLAM-T's map tokens are pooled from.
+    pub fn egocentric_rgb(&self, pose: &Pose) -> (u32, u32, Vec<u8>) {
+        let side = self.cfg.crop_side_cells() as u32;
+        let rgb = self
+            .egocentric_cells(pose)
+            .iter()
+            .flat_map(|&c| cell_color(c))
+            .collect();
+        (side, side, rgb)
+    }
+
     /// The global grid as RGB8 `(width, height, pixels)`, one pixel per cell, row 0 at the
     /// grid's -z edge, column 0 at its -x edge: unseen white, free the floor's palette colour,
     /// obstacles their dominant class's mpcat40 colour ([`sasra_scene::class::COLORS`]),

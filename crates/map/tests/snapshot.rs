@@ -98,3 +98,36 @@ fn the_rgb_picture_uses_the_palette() {
     assert_eq!(px(at(8, 8, 0.0)), [64; 3]);
     assert_eq!(px(at(9, 9, 0.0)), [255; 3]);
 }
+
+/// The egocentric crop in colour has the text picture's orientation (row 0 ahead, column 0
+/// left) and the global picture's palette: the table drawn `e` at crop cell (1, 2) is the
+/// table's colour there, and an unseen cell is white.
+#[test]
+fn the_egocentric_rgb_crop_is_the_text_crop_in_colour() {
+    let m = map();
+    let pose = Pose::from_yaw(Vec3::ZERO, 0.0);
+    let (w, h, rgb) = m.egocentric_rgb(&pose);
+    assert_eq!((w, h, rgb.len()), (10, 10, 10 * 10 * 3));
+    let text: Vec<Vec<char>> = m
+        .to_ascii(&pose)
+        .lines()
+        .skip(1)
+        .take(10)
+        .map(|l| l.chars().skip(1).take(10).collect())
+        .collect();
+    let px = |row: usize, col: usize| {
+        let i = (row * 10 + col) * 3;
+        [rgb[i], rgb[i + 1], rgb[i + 2]]
+    };
+    for (row, line) in text.iter().enumerate() {
+        for (col, &c) in line.iter().enumerate() {
+            match c {
+                ' ' => assert_eq!(px(row, col), [255; 3], "({row}, {col}) unseen"),
+                '.' => assert_eq!(px(row, col), Class::FLOOR.color(), "({row}, {col}) free"),
+                _ => {}
+            }
+        }
+    }
+    assert_eq!(text[1][2], 'e', "the table's letter");
+    assert_eq!(px(1, 2), Class::TABLE.color());
+}

@@ -8,6 +8,7 @@ mod map;
 mod progress;
 mod render;
 mod scene;
+mod show;
 mod train;
 
 use crate::args::{Cli, Command};
@@ -25,6 +26,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Data(c) => data::run(c),
         Command::Train(a) => train::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Show(a) => show::run(&a),
     }
 }
 
