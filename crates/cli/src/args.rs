@@ -288,6 +288,24 @@ pub enum DataCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The instruction-shuffling control: a copy of a split in which every episode keeps its
+    /// start, goal and reference path but has the instruction of an episode on another path
+    /// (a seeded permutation). An agent that follows language fails on it; one that succeeds as
+    /// often as on the real split is not reading the instructions. Writes
+    /// <out>/{name}.json.gz and the unchanged <out>/{name}_gt.json.gz, a split directory that
+    /// `sasra eval --split` reads.
+    Shuffle {
+        /// The split directory (holding `{name}.json.gz` and `{name}_gt.json.gz`) or its
+        /// `{name}.json.gz`.
+        #[arg(long)]
+        split: PathBuf,
+        /// The directory to write the shuffled split into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Same seed, same shuffle.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Read a VLN-CE file, validate it, and write it again (`{split}.json.gz` or
     /// `{split}_gt.json.gz`, told apart by the `_gt` suffix).
     Convert {

@@ -71,3 +71,65 @@ fn convert_keeps_a_real_file_and_refuses_a_broken_one() {
     ]);
     assert!(err.contains("cut.json.gz"), "{err}");
 }
+
+/// `sasra data shuffle`: the control split keeps every episode but gives it the instruction of
+/// an episode on another path; the same seed writes the same bytes; `sasra eval` reads it.
+#[test]
+fn shuffle_writes_a_split_whose_instructions_come_from_other_paths() {
+    let dir = temp_dir("data_shuffle");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    sasra(&[
+        "data",
+        "gen",
+        "--preset",
+        "tiny",
+        "--seed",
+        "3",
+        "--out",
+        &d("bench"),
+    ]);
+    for out in ["a/val_unseen", "b/val_unseen"] {
+        let said = sasra(&[
+            "data",
+            "shuffle",
+            "--split",
+            &d("bench/val_unseen"),
+            "--out",
+            &d(out),
+            "--seed",
+            "5",
+        ]);
+        assert!(said.contains("another path"), "{said}");
+    }
+    let bytes = |p: &str| std::fs::read(dir.join(p)).unwrap();
+    assert!(bytes("a/val_unseen/val_unseen.json.gz") == bytes("b/val_unseen/val_unseen.json.gz"));
+    let json = |p: &str| -> serde_json::Value {
+        let out = sasra(&["data", "stats", &d(p), "--json"]);
+        serde_json::from_str(out.trim()).unwrap()
+    };
+    // The same episodes and the same instruction statistics: only who gets which changed.
+    let (real, shuffled) = (
+        json("bench/val_unseen/val_unseen.json.gz"),
+        json("a/val_unseen/val_unseen.json.gz"),
+    );
+    for key in ["episodes", "paths", "instruction_words", "expert_actions"] {
+        assert_eq!(real["stats"][key], shuffled["stats"][key], "{key}");
+    }
+    assert_ne!(
+        bytes("bench/val_unseen/val_unseen.json.gz"),
+        bytes("a/val_unseen/val_unseen.json.gz")
+    );
+    let out = sasra(&[
+        "eval",
+        "--agent",
+        "forward",
+        "--split",
+        &d("a/val_unseen"),
+        "--scenes",
+        &d("bench/scenes"),
+        "--out",
+        &d("eval"),
+    ]);
+    assert!(out.contains("forward"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -27,6 +27,11 @@ pub enum EpisodesError {
         wanted: usize,
         attempts: usize,
     },
+    #[error(
+        "episode {episode_id}: no other path's instruction can be given to it (a split of one \
+         path cannot be shuffled)"
+    )]
+    CannotShuffle { episode_id: u64 },
     #[error("cannot create {path}")]
     Io {
         path: PathBuf,

@@ -11,6 +11,7 @@ mod error;
 mod preset;
 mod reduce;
 mod sample;
+mod shuffle;
 pub mod speaker;
 mod vocab;
 
@@ -19,4 +20,5 @@ pub use error::EpisodesError;
 pub use preset::{Preset, PresetConfig};
 pub use reduce::reference_points;
 pub use sample::{sample_paths, PathSample};
+pub use shuffle::shuffle_instructions;
 pub use vocab::{vocab, VOCAB_WORDS};

@@ -12,6 +12,7 @@ pub fn run(cmd: DataCommand) -> Result<()> {
         DataCommand::Gen { preset, seed, out } => gen(preset, seed, &out),
         DataCommand::Stats { files, json } => stats(&files, json),
         DataCommand::Convert { input, output } => convert(&input, &output),
+        DataCommand::Shuffle { split, out, seed } => shuffle(&split, &out, seed),
     }
 }
 
@@ -140,6 +141,35 @@ fn short_name(k: usize, f: &Path) -> String {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     format!("[{k}] {}", name.trim_end_matches(".json.gz"))
+}
+
+fn shuffle(split: &Path, out: &Path, seed: u64) -> Result<()> {
+    let split_file = super::eval::split_file(split)?;
+    let gt_file = sasra_data::ground_truth_path(&split_file);
+    let name = split_file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix(".json.gz"))
+        .with_context(|| format!("{}: not a {{name}}.json.gz", split_file.display()))?
+        .to_owned();
+    let mut d = read_dataset(&split_file)?;
+    let gt = read_ground_truth(&gt_file)?;
+    sasra_episodes::shuffle_instructions(&mut d, seed)
+        .with_context(|| format!("cannot shuffle {}", split_file.display()))?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let (to_split, to_gt) = (
+        out.join(format!("{name}.json.gz")),
+        out.join(format!("{name}_gt.json.gz")),
+    );
+    write_dataset(&d, &to_split).with_context(|| format!("cannot write {}", to_split.display()))?;
+    write_ground_truth(&gt, &to_gt).with_context(|| format!("cannot write {}", to_gt.display()))?;
+    say!(
+        "wrote {} ({} episodes, each with the instruction of an episode on another path; seed {seed}) and {}",
+        to_split.display(),
+        d.episodes.len(),
+        to_gt.display()
+    );
+    Ok(())
 }
 
 fn convert(input: &Path, output: &Path) -> Result<()> {
