@@ -63,6 +63,45 @@ impl Image {
         }
     }
 
+    /// An image from RGB8 bytes (`width * height * 3`, row-major), as cameras give them.
+    pub fn from_rgb8(width: u32, height: u32, bytes: &[u8]) -> Image {
+        Image {
+            width,
+            height,
+            rgb: bytes.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        }
+    }
+
+    /// This image scaled to `width x height` by nearest pixel.
+    pub fn resized(&self, width: u32, height: u32) -> Image {
+        if (self.width, self.height) == (width, height) {
+            return self.clone();
+        }
+        let mut out = Image::new(width, height, [0; 3]);
+        for y in 0..height {
+            let sy = (y * self.height / height).min(self.height - 1);
+            for x in 0..width {
+                let sx = (x * self.width / width).min(self.width - 1);
+                out.rgb[(y * width + x) as usize] = self.rgb[(sy * self.width + sx) as usize];
+            }
+        }
+        out
+    }
+
+    /// Images one above the other, left-aligned, `gap_px` apart, on `fill`.
+    pub fn vstack(images: &[Image], gap_px: u32, fill: [u8; 3]) -> Image {
+        let width = images.iter().map(|i| i.width).max().unwrap_or(1);
+        let height = images.iter().map(|i| i.height).sum::<u32>()
+            + gap_px * images.len().saturating_sub(1) as u32;
+        let mut out = Image::new(width, height, fill);
+        let mut y = 0;
+        for img in images {
+            out.blit(img, 0, y);
+            y += img.height + gap_px;
+        }
+        out
+    }
+
     /// Images side by side with a `gap_px` white gap, top-aligned.
     pub fn hstack(images: &[Image], gap_px: u32) -> Image {
         let width = images.iter().map(|i| i.width).sum::<u32>()

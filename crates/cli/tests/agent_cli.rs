@@ -3,22 +3,13 @@
 
 mod common;
 
-use common::{sasra, sasra_fails, sasra_with_env, temp_dir};
+use common::{refs, sasra, sasra_fails, sasra_with_env, temp_dir, tiny_bench};
 
 #[test]
 fn train_then_eval_a_learned_agent_end_to_end() {
     let dir = temp_dir("agent-e2e");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "1",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 1);
     let train = |out_dir: &str, env: &[(&str, &str)]| {
         sasra_with_env(
             &[
@@ -67,19 +58,26 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     assert_eq!(log.lines().count(), 2, "{log}");
 
     let ckpt = d("run/checkpoint.safetensors");
-    let table = sasra(&[
-        "eval",
-        "--agent",
-        "cma",
-        "--checkpoint",
-        &ckpt,
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval"),
-    ]);
+    // `sasra eval --agent <agent> --checkpoint <ckpt>` on the bench's val_unseen into `out`.
+    let eval = |agent: &str, ckpt: &str, out: &str| -> Vec<String> {
+        [
+            "eval",
+            "--agent",
+            agent,
+            "--checkpoint",
+            ckpt,
+            "--split",
+            &d("bench/val_unseen"),
+            "--scenes",
+            &d("bench/scenes"),
+            "--out",
+            &d(out),
+        ]
+        .iter()
+        .map(|a| (*a).to_owned())
+        .collect()
+    };
+    let table = sasra(&refs(&eval("cma", &ckpt, "eval")));
     assert!(
         table.contains("cma") && table.contains("episodes"),
         "{table}"
@@ -96,36 +94,12 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     let mut other = good.clone();
     *other.last_mut().unwrap() ^= 1;
     std::fs::write(&backbones, &other).unwrap();
-    let err = sasra_fails(&[
-        "eval",
-        "--agent",
-        "cma",
-        "--checkpoint",
-        &ckpt,
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval"),
-    ]);
+    let err = sasra_fails(&refs(&eval("cma", &ckpt, "eval")));
     assert!(err.contains("backbones_fnv1a"), "{err}");
     std::fs::write(&backbones, &good).unwrap();
 
     // The checkpoint holds a CMA model: asking for SASRA is refused, naming both.
-    let err = sasra_fails(&[
-        "eval",
-        "--agent",
-        "sasra",
-        "--checkpoint",
-        &ckpt,
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval2"),
-    ]);
+    let err = sasra_fails(&refs(&eval("sasra", &ckpt, "eval2")));
     assert!(err.contains("cma") && err.contains("sasra"), "{err}");
 
     // Corrupt weights beside a good config and good backbones: the error names the file and
@@ -138,19 +112,7 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     let weights = std::fs::read(dir.join("run/checkpoint.safetensors")).unwrap();
     let bad_ckpt = bad.join("checkpoint.safetensors");
     std::fs::write(&bad_ckpt, &weights[..weights.len() / 2]).unwrap();
-    let err = sasra_fails(&[
-        "eval",
-        "--agent",
-        "cma",
-        "--checkpoint",
-        &bad_ckpt.to_string_lossy(),
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval-bad"),
-    ]);
+    let err = sasra_fails(&refs(&eval("cma", &bad_ckpt.to_string_lossy(), "eval-bad")));
     assert!(
         err.contains("bad/checkpoint.safetensors") && err.contains("SafeTensors error"),
         "{err}"
@@ -162,37 +124,13 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     let mut value: serde_json::Value = serde_json::from_str(&cfg).unwrap();
     value["hidden"] = serde_json::json!(48);
     std::fs::write(&cfg_path, value.to_string()).unwrap();
-    let err = sasra_fails(&[
-        "eval",
-        "--agent",
-        "cma",
-        "--checkpoint",
-        &ckpt,
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval3"),
-    ]);
+    let err = sasra_fails(&refs(&eval("cma", &ckpt, "eval3")));
     assert!(err.contains("shape") || err.contains("tensor"), "{err}");
 
     // Unknown config field.
     value["hidden_size"] = serde_json::json!(1);
     std::fs::write(&cfg_path, value.to_string()).unwrap();
-    let err = sasra_fails(&[
-        "eval",
-        "--agent",
-        "cma",
-        "--checkpoint",
-        &ckpt,
-        "--split",
-        &d("bench/val_unseen"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("eval4"),
-    ]);
+    let err = sasra_fails(&refs(&eval("cma", &ckpt, "eval4")));
     assert!(
         err.contains("config.json") && err.contains("hidden_size"),
         "{err}"

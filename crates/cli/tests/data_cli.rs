@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{sasra, sasra_fails, temp_dir};
+use common::{sasra, sasra_fails, temp_dir, tiny_bench};
 use std::path::{Path, PathBuf};
 
 /// A real file; a missing one fails the test (never a silent pass).
@@ -78,16 +78,7 @@ fn convert_keeps_a_real_file_and_refuses_a_broken_one() {
 fn shuffle_writes_a_split_whose_instructions_come_from_other_paths() {
     let dir = temp_dir("data_shuffle");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "3",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 3);
     for out in ["a/val_unseen", "b/val_unseen"] {
         let said = sasra(&[
             "data",

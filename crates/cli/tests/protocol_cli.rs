@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{sasra, sasra_fails, temp_dir};
+use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench};
 use std::path::Path;
 use std::process::Command;
 
@@ -49,10 +49,6 @@ fn protocol_args(bench: &str, out: &str, extra: &[&str]) -> Vec<String> {
     v
 }
 
-fn refs(v: &[String]) -> Vec<&str> {
-    v.iter().map(String::as_str).collect()
-}
-
 /// Runs the binary with `SASRA_TEST_ABORT_AT=point`; it must die (abort) before finishing.
 fn run_until_abort(args: &[String], point: &str) {
     let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
@@ -79,16 +75,7 @@ fn json(p: &Path) -> serde_json::Value {
 fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
     let dir = temp_dir("protocol");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "0",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 0);
 
     // A: uninterrupted.
     let a = protocol_args(&d("bench"), &d("a"), &[]);
@@ -268,16 +255,7 @@ fn tensorboard_sees(events: &Path, iterations: usize, epochs: usize) {
 fn protocol_errors_name_the_file_and_the_field() {
     let dir = temp_dir("protocol-errors");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "2",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 2);
     // A benchmark directory without val_seen.
     std::fs::create_dir_all(dir.join("partial")).unwrap();
     std::fs::rename(dir.join("bench/train"), dir.join("partial/train")).unwrap();
@@ -388,16 +366,7 @@ fn a_full_disk_is_an_error_and_the_run_resumes_once_space_is_freed() {
     let Some(disk) = SmallDisk::mount(&dir.join("disk"), 1) else {
         return;
     };
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "0",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 0);
     // One DAgger round instead of three: the disk fills in every kind of write all the same.
     let one_round = |out: &str| {
         let mut args = protocol_args(&d("bench"), out, &[]);

@@ -2,26 +2,13 @@
 
 mod common;
 
-use common::{sasra, sasra_fails, temp_dir};
-
-fn refs(v: &[String]) -> Vec<&str> {
-    v.iter().map(String::as_str).collect()
-}
+use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench};
 
 #[test]
 fn show_draws_each_step_of_an_episode_the_same_way_twice() {
     let dir = temp_dir("show");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
-    sasra(&[
-        "data",
-        "gen",
-        "--preset",
-        "tiny",
-        "--seed",
-        "1",
-        "--out",
-        &d("bench"),
-    ]);
+    tiny_bench(&dir.join("bench"), 1);
     sasra(&[
         "train",
         "--model",

@@ -5,7 +5,10 @@ use rayon::prelude::*;
 use sasra_data::{read_dataset, read_ground_truth, resolve_scene_existing, DataError};
 use sasra_data::{GroundTruth, GroundTruthMap};
 use sasra_env::{rollout, Env, EnvConfig, EpisodeRecord, EpisodeSpec, SensorSet, World};
-use sasra_metrics::{aggregate, episode_metrics, Aggregate, EpisodeTrace, MetricsConfig};
+use sasra_metrics::{
+    aggregate, episode_metrics, Aggregate, EpisodeMetrics, EpisodeTrace, MetricsConfig,
+    MetricsError,
+};
 use sasra_scene::Scene;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -197,12 +200,16 @@ fn run_episode(
 }
 
 /// An episode's metrics and predictions from its record.
-pub(crate) fn score(
+/// VLN-CE's metrics of an episode as the environment recorded it, against its ground truth
+/// (SPL's `d0` is the distance to the goal at reset, as habitat's is).
+///
+/// # Errors
+/// A record or ground truth the metrics cannot be computed from (see `sasra_metrics`).
+pub fn record_metrics(
     record: &EpisodeRecord,
     gt: &GroundTruth,
-    opts: &EvalOptions,
-) -> Result<Finished, EvalError> {
-    let episode_id = record.episode_id;
+    cfg: &MetricsConfig,
+) -> Result<EpisodeMetrics, MetricsError> {
     let trace = EpisodeTrace {
         positions: record
             .poses
@@ -216,8 +223,21 @@ pub(crate) fn score(
             .collect(),
         stopped: record.stopped,
     };
-    let d0 = trace.distance_to_goal_m[0];
-    let metrics = episode_metrics(&trace, &gt.locations, d0, &opts.metrics)
+    let d0 = trace
+        .distance_to_goal_m
+        .first()
+        .copied()
+        .unwrap_or(f64::INFINITY);
+    episode_metrics(&trace, &gt.locations, d0, cfg)
+}
+
+pub(crate) fn score(
+    record: &EpisodeRecord,
+    gt: &GroundTruth,
+    opts: &EvalOptions,
+) -> Result<Finished, EvalError> {
+    let episode_id = record.episode_id;
+    let metrics = record_metrics(record, gt, &opts.metrics)
         .map_err(|source| EvalError::Metrics { episode_id, source })?;
     Ok(Finished {
         episode: EpisodeLine::new(episode_id, &metrics, record),

@@ -24,7 +24,7 @@ pub use agents::{
 pub use batch::{BatchAgentFactory, BatchPolicy, PolicyBatch};
 pub use batched::evaluate_batched;
 pub use error::EvalError;
-pub use evaluate::{evaluate, load_worlds, EvalOptions};
+pub use evaluate::{evaluate, load_worlds, record_metrics, EvalOptions};
 pub use output::{
     heading_rad, predictions, EpisodeLine, PredictionStep, EPISODES_FILE, PREDICTIONS_FILE,
     STATS_FILE,

@@ -113,12 +113,16 @@ pub fn heading_rad(pose: &Pose) -> f64 {
     v.x.atan2(-v.z)
 }
 
-/// Writes `bytes` to `path` through `path.tmp` and a rename.
+/// Writes `bytes` to `path` through `path.tmp` and a rename:
+/// [`sasra_scene::write_atomic`], its error as ours (the file and the system's reason).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, bytes).map_err(EvalError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(EvalError::io(path))
+    sasra_scene::write_atomic(path, bytes).map_err(|e| match e {
+        sasra_scene::SceneError::Io { path, source } => EvalError::Io { path, source },
+        other => EvalError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::other(other.to_string()),
+        },
+    })
 }
 
 pub(crate) fn pretty_json(value: &impl Serialize, indent: &[u8]) -> Vec<u8> {

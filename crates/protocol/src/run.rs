@@ -989,21 +989,13 @@ fn open_log(path: &Path) -> Result<std::fs::File, ProtocolError> {
     Ok(f)
 }
 
+/// [`sasra_scene::write_atomic`], its error as ours (the file and the system's reason).
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp",
-        path.file_name()
-            .map(|n| n.to_string_lossy())
-            .unwrap_or_default()
-    ));
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    if let Err(e) = written {
-        // A full disk: give the partial file's space back before reporting it.
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(&tmp)(e));
-    }
-    std::fs::rename(&tmp, path).map_err(io(path))
+    sasra_scene::write_atomic(path, bytes).map_err(|e| match e {
+        sasra_scene::SceneError::Io { path, source } => ProtocolError::Io { path, source },
+        other => ProtocolError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::other(other.to_string()),
+        },
+    })
 }

@@ -74,11 +74,20 @@ pub fn save_house(house: &House, dir: &Path) -> Result<PathBuf, SceneError> {
     Ok(path)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+/// Writes `bytes` to `path` through a temporary file in the same directory (`{name}.tmp`),
+/// synced, and a rename: a killed process leaves the old file or the new one. A write that
+/// fails (a full disk) removes the temporary file before reporting it, giving its space back.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| SceneError::io(&tmp, e))?;
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        std::io::Write::write_all(&mut f, bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(SceneError::io(&tmp, e));
+    }
     std::fs::rename(&tmp, path).map_err(|e| SceneError::io(path, e))
 }

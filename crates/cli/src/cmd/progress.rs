@@ -10,9 +10,9 @@ use std::time::Instant;
 const LINE_EVERY_S: f64 = 10.0;
 
 /// A bar of `total` steps labelled `what`.
-pub fn bar(total: u64, what: &str) -> ProgressBar {
+fn bar(total: u64, what: &str) -> ProgressBar {
     let style = ProgressStyle::with_template(&format!(
-        "{what:>12} {{bar:30}} {{pos}}/{{len}} {{elapsed_precise}} (eta {{eta}})"
+        "{what:>12} {{bar:30}} {{pos}}/{{len}} {{elapsed_precise}} (eta {{eta}}) {{msg}}"
     ))
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     ProgressBar::new(total).with_style(style)
@@ -87,7 +87,12 @@ impl Progress {
 /// `episodes: 120/1839 (6.5%), 48 s elapsed, 2.5/s, eta 688 s`.
 fn line(what: &str, p: &Plain) -> String {
     let secs = p.started.elapsed().as_secs_f64();
-    let rate = p.done as f64 / secs.max(1e-9);
+    // A tenth of a second in, a rate says nothing yet.
+    let rate = if secs >= 0.1 {
+        p.done as f64 / secs
+    } else {
+        0.0
+    };
     let eta = if rate > 0.0 {
         format!("{:.0} s", p.total.saturating_sub(p.done) as f64 / rate)
     } else {

@@ -11,7 +11,7 @@ use glam::Vec3;
 use sasra_agent::LearnedAgent;
 use sasra_data::{ground_truth_path, read_dataset, read_ground_truth};
 use sasra_env::{Action, Env, EnvConfig, EpisodeRecord, Observations, Policy, SensorSet};
-use sasra_metrics::{episode_metrics, EpisodeTrace, MetricsConfig};
+use sasra_metrics::MetricsConfig;
 use sasra_render::write_rgb_png;
 use std::path::Path;
 use std::sync::Arc;
@@ -111,25 +111,7 @@ pub fn run(a: &ShowArgs) -> Result<()> {
     }
     let cut = !record.stopped && a.max_steps == Some(record.actions.len());
 
-    let trace = EpisodeTrace {
-        positions: record
-            .poses
-            .iter()
-            .map(|p| p.position.as_dvec3().to_array())
-            .collect(),
-        distance_to_goal_m: record
-            .distance_to_goal_m
-            .iter()
-            .map(|&d| d.into())
-            .collect(),
-        stopped: record.stopped,
-    };
-    let metrics = episode_metrics(
-        &trace,
-        &gt.locations,
-        trace.distance_to_goal_m[0],
-        &MetricsConfig::default(),
-    )?;
+    let metrics = sasra_eval::record_metrics(&record, gt, &MetricsConfig::default())?;
     let overview = overview(&frames, a.overview);
     write_rgb_png(
         &a.out.join("overview.png"),
@@ -210,19 +192,11 @@ impl View<'_> {
         action: Action,
     ) -> Image {
         let o = self.obs;
-        let rgb = Image {
-            width: o.rgb_size_px,
-            height: o.rgb_size_px,
-            rgb: o.rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        };
+        let rgb = Image::from_rgb8(o.rgb_size_px, o.rgb_size_px, &o.rgb);
         let depth_m: Vec<f32> = o.depth.iter().map(|d| d * self.max_depth_m).collect();
         let d = o.depth_size_px;
         let crop = match &self.crop {
-            Some((w, h, px)) => Image {
-                width: *w,
-                height: *h,
-                rgb: px.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-            },
+            Some((w, h, px)) => Image::from_rgb8(*w, *h, px),
             None => Image::new(1, 1, BACKGROUND),
         };
         let panels = [
@@ -231,7 +205,7 @@ impl View<'_> {
             class_image(d, d, &o.semantic),
             crop,
         ]
-        .map(|p| resized(&p, self.size, self.size));
+        .map(|p| p.resized(self.size, self.size));
         let mut strip = Image::hstack(&panels, GAP);
         // The agent in its map crop: the centre, facing up.
         let centre = 3.0 * (self.size + GAP) as f32 + self.size as f32 / 2.0;
@@ -246,7 +220,7 @@ impl View<'_> {
             map.image.line(map.to_px(here), ahead, 2.0, AGENT);
         }
         draw_action(&mut map.image, action);
-        vstack(&[strip, map.image], GAP)
+        Image::vstack(&[strip, map.image], GAP, BACKGROUND)
     }
 }
 
@@ -281,36 +255,6 @@ fn draw_action(img: &mut Image, action: Action) {
     }
 }
 
-/// `img` scaled to `w x h` by nearest pixel.
-fn resized(img: &Image, w: u32, h: u32) -> Image {
-    if (img.width, img.height) == (w, h) {
-        return img.clone();
-    }
-    let mut out = Image::new(w, h, BACKGROUND);
-    for y in 0..h {
-        let sy = (y * img.height / h).min(img.height - 1);
-        for x in 0..w {
-            let sx = (x * img.width / w).min(img.width - 1);
-            out.rgb[(y * w + x) as usize] = img.rgb[(sy * img.width + sx) as usize];
-        }
-    }
-    out
-}
-
-/// `images` one above the other, left-aligned, `gap` pixels apart.
-fn vstack(images: &[Image], gap: u32) -> Image {
-    let width = images.iter().map(|i| i.width).max().unwrap_or(1);
-    let height = images.iter().map(|i| i.height).sum::<u32>()
-        + gap * (images.len().saturating_sub(1) as u32);
-    let mut out = Image::new(width, height, BACKGROUND);
-    let mut y = 0;
-    for img in images {
-        out.blit(img, 0, y);
-        y += img.height + gap;
-    }
-    out
-}
-
 /// `n` steps spread evenly from the first to the last, three to a row.
 fn overview(frames: &[Image], n: usize) -> Image {
     let n = n.min(frames.len()).max(1);
@@ -330,7 +274,7 @@ fn overview(frames: &[Image], n: usize) -> Image {
             Image::hstack(&imgs, 3 * GAP)
         })
         .collect();
-    vstack(&rows, 3 * GAP)
+    Image::vstack(&rows, 3 * GAP, BACKGROUND)
 }
 
 /// The frames as an animated GIF that loops, each colour mapped to a fixed 6 x 7 x 6 colour

@@ -8,9 +8,7 @@ use sasra_env::EnvConfig;
 use sasra_map::MapConfig;
 use sasra_model::{Ablation, ModelConfig, ModelKind, Preset, TrainerConfig};
 use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
-use std::io::IsTerminal;
 use std::sync::Mutex;
-use std::time::Instant;
 
 pub fn run(a: &TrainArgs) -> Result<()> {
     let model = model_config(&a.model, a.ablation.as_deref(), a.preset)?;
@@ -83,19 +81,12 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
     Ok(())
 }
 
-/// Progress on stderr: a bar per stage on a terminal, otherwise a plain line every 10 s and at
-/// the end of each stage (so a job under nohup or a scheduler shows where it is).
+/// Progress on stderr, one [`super::progress::Progress`] per stage: a bar on a terminal,
+/// otherwise a plain line every 10 s and at the end of each stage (so a job under nohup or a
+/// scheduler shows where it is).
 struct Reporter {
-    tty: bool,
-    inner: Mutex<ReporterState>,
+    inner: Mutex<Option<(Stage, super::progress::Progress)>>,
     abort_at: Option<(String, usize)>,
-}
-
-struct ReporterState {
-    stage: Option<Stage>,
-    bar: Option<indicatif::ProgressBar>,
-    started: Instant,
-    last_line: Instant,
 }
 
 fn stage_name(s: Stage) -> String {
@@ -126,13 +117,7 @@ impl Reporter {
             Some((stage.to_owned(), n.parse().ok()?))
         });
         Reporter {
-            tty: std::io::stderr().is_terminal(),
-            inner: Mutex::new(ReporterState {
-                stage: None,
-                bar: None,
-                started: Instant::now(),
-                last_line: Instant::now(),
-            }),
+            inner: Mutex::new(None),
             abort_at,
         }
     }
@@ -144,55 +129,31 @@ impl Reporter {
                 std::process::abort();
             }
         }
-        let mut s = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        if s.stage != Some(p.stage) {
-            if let Some(bar) = s.bar.take() {
-                bar.finish_and_clear();
+        let mut current = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        if current.as_ref().map(|(stage, _)| *stage) != Some(p.stage) {
+            if let Some((_, old)) = current.take() {
+                old.finish();
             }
-            s.stage = Some(p.stage);
-            s.started = Instant::now();
-            s.last_line = Instant::now();
-            if self.tty {
-                let unit = match p.stage {
-                    Stage::Train { .. } => "iterations",
-                    _ => "episodes",
-                };
-                let bar = super::progress::bar(p.total as u64, unit);
-                bar.set_message(stage_name(p.stage));
-                s.bar = Some(bar);
-            }
-        }
-        let name = stage_name(p.stage);
-        if let Some(bar) = &s.bar {
-            bar.set_length(p.total as u64);
-            bar.set_position(p.done as u64);
-            if let Some(loss) = p.loss {
-                bar.set_message(format!("{name}, loss {loss:.4}"));
-            }
-            return;
-        }
-        let end = p.done == p.total;
-        if end || s.last_line.elapsed().as_secs_f64() >= 10.0 {
-            s.last_line = Instant::now();
-            let secs = s.started.elapsed().as_secs_f64();
-            let rate = p.done as f64 / secs.max(1e-9);
-            let eta = if rate > 0.0 {
-                (p.total - p.done) as f64 / rate
-            } else {
-                f64::NAN
+            let unit = match p.stage {
+                Stage::Train { .. } => "iterations",
+                _ => "episodes",
             };
-            let loss = p.loss.map(|l| format!(", loss {l:.4}")).unwrap_or_default();
-            eprintln!(
-                "{name}: {}/{}{loss}, {:.0} s elapsed, eta {:.0} s",
-                p.done, p.total, secs, eta
-            );
+            *current = Some((p.stage, super::progress::Progress::new(unit)));
+        }
+        if let Some((_, progress)) = current.as_ref() {
+            let name = stage_name(p.stage);
+            progress.message(match p.loss {
+                Some(loss) => format!("{name}, loss {loss:.4}"),
+                None => name,
+            });
+            progress.update(p.done, p.total);
         }
     }
 
     fn finish(&self) {
-        let mut s = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(bar) = s.bar.take() {
-            bar.finish_and_clear();
+        let mut current = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, progress)) = current.take() {
+            progress.finish();
         }
     }
 }

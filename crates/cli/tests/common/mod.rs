@@ -12,6 +12,26 @@ pub fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
+/// The tiny benchmark of `seed` generated into `dir` (`sasra data gen --preset tiny`).
+pub fn tiny_bench(dir: &Path, seed: u64) {
+    let seed = seed.to_string();
+    sasra(&[
+        "data",
+        "gen",
+        "--preset",
+        "tiny",
+        "--seed",
+        &seed,
+        "--out",
+        &dir.to_string_lossy(),
+    ]);
+}
+
+/// Owned arguments as the `&[&str]` that [`sasra`] takes.
+pub fn refs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
 /// Runs `sasra` with `args`, expects success, returns stdout.
 pub fn sasra(args: &[&str]) -> String {
     sasra_with_env(args, &[])
