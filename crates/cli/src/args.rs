@@ -51,6 +51,62 @@ pub enum Command {
     /// Draw what a trained agent saw and did in one episode, step by step (the paper's
     /// Figure 4): a PNG per step, an animated GIF, an overview and the episode as JSON.
     Show(ShowArgs),
+    /// The paper's experiments in one resumable command: the benchmark, every model of Tables
+    /// 1 and 2 trained by the protocol (teacher forcing, then DAgger), each evaluated on
+    /// val_seen and val_unseen beside the blind agents, the paired tests of the paper's claims,
+    /// the instruction-shuffling control, learning curves and Figure 4.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(Debug, Args)]
+#[command(after_help = "Scales (wall times on this project's 2-core machine):
+  smoke  the tiny benchmark and the tiny model preset, 4 training episodes, 1 epoch, 3
+         evaluation episodes per split: the plumbing end to end in a few minutes (CI runs it);
+         its figures mean nothing
+  small  the paper-size benchmark (seed 0), the tiny model preset (hidden 32), 300 training
+         episodes, at most 6 epochs of teacher forcing (patience 3) and one DAgger round of 150
+         episodes and 2 epochs, 100 evaluation episodes per split: about 2 hours at one seed
+  paper  the paper's protocol at its sizes (hidden 512, all 10,819 training episodes, up to 20
+         epochs, 3 DAgger rounds of 4 epochs, the whole validation splits), 3 seeds: not
+         measured; projected at months on 2 cores
+
+What it writes in --out:
+  bench/                       the benchmark (sasra data gen), unless one of the scale is there
+  splits/                      the evaluation episodes: seeded subsets of val_seen and
+                               val_unseen, and val_unseen with shuffled instructions
+  runs/<model>/seed_<s>/tf/    each training run (sasra train's run directory); .../dagger/
+                               starts from tf/best
+  eval/<agent>/seed_<s>/<split>/   each evaluation (sasra eval's outputs)
+  table1.md|csv, table2.md, comparisons.md|csv, report.json   the tables, the paired tests of
+                               the paper's claims and the controls (mean over seeds and
+                               episodes, 95% bootstrap interval over both)
+  curves/val_seen_spl.png, curves/val_seen_ndtw.png, curves/loss.png   learning curves
+  figure4/success_<id>/, figure4/failure_<id>/   sasra show for SASRA (DAgger) on val_unseen
+
+Every part is a resumable run: re-running the same command continues where a killed one
+stopped and ends with the same bytes; parts already done are only checked.
+
+Examples:
+  sasra reproduce --scale smoke --out repro-smoke
+  sasra reproduce --scale small --out repro-small
+  sasra reproduce --scale small --seeds 3 --out repro-small")]
+pub struct ReproduceArgs {
+    /// smoke (minutes, the plumbing), small (about 2 hours at one seed) or paper.
+    #[arg(long, value_enum)]
+    pub scale: ScaleArg,
+    /// The experiment's directory (created; an existing one is resumed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Training seeds 0..N (default: 1 for smoke and small, 3 for paper).
+    #[arg(long)]
+    pub seeds: Option<usize>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ScaleArg {
+    Smoke,
+    Small,
+    Paper,
 }
 
 #[derive(Debug, Args)]
@@ -62,7 +118,8 @@ pub enum Command {
   2. teacher forcing: epochs over the store (batches of whole episodes, a seeded order), Adam
      with a triangular cyclical LR between --min-lr and --max-lr (one cycle every
      --lr-cycle-epochs); after each epoch the model is evaluated greedily on val_seen; `best`
-     keeps the best SPL (SR breaks ties); stops after --patience epochs without a better one
+     keeps the best SPL (SR breaks ties; a tie goes to the later epoch and does not count
+     against the patience); stops after --patience epochs without a better one
      or at --max-epochs;
   3. DAgger (--regime tf-dagger): from teacher forcing's best, round n = 1..--dagger-rounds
      collects trajectories that execute the expert's action with probability
@@ -327,6 +384,10 @@ pub struct DemoArgs {
     /// Image side in pixels (RGB, depth and semantic alike).
     #[arg(long, default_value_t = 256)]
     pub size: u32,
+    /// Teacher-forcing epochs of the small SASRA the demo trains on the tiny benchmark (then
+    /// one DAgger round); 0 skips training it.
+    #[arg(long, default_value_t = 4)]
+    pub epochs: usize,
 }
 
 #[derive(Debug, Subcommand)]

@@ -14,6 +14,7 @@ macro_rules! say {
 mod args;
 mod cmd;
 mod picture;
+mod plot;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -229,6 +229,8 @@ fn demo_writes_frames_and_a_map() {
         "4",
         "--size",
         "24",
+        "--epochs",
+        "1",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -236,6 +238,15 @@ fn demo_writes_frames_and_a_map() {
     assert!(out.join("map.png").exists());
     assert!(out.join("frames").join("000.png").exists());
     assert!(out.join("house").join("house.json").exists());
+    // The small SASRA: trained by the protocol, evaluated beside the blind agents, drawn.
+    assert!(out
+        .join("train/sasra/best/checkpoint.safetensors")
+        .is_file());
+    let stats = out.join("eval/sasra/stats.json");
+    let stats: serde_json::Value = serde_json::from_slice(&std::fs::read(stats).unwrap()).unwrap();
+    assert_eq!(stats["num_episodes"], 18, "{stats}");
+    assert!(said.contains("\nsasra "), "{said}");
+    assert!(out.join("show/overview.png").is_file() && out.join("show/episode.gif").is_file());
 
     // Again in the same directory with another seed: the rerun replaces what the first made
     // (its evaluations included, which would otherwise be refused as changed options).
@@ -247,10 +258,16 @@ fn demo_writes_frames_and_a_map() {
         "5",
         "--size",
         "24",
+        "--epochs",
+        "0",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(again.contains("house 5"), "{again}");
+    assert!(
+        !out.join("train").exists() && !out.join("show").exists(),
+        "the first run's SASRA was left"
+    );
     assert!(std::fs::read(out.join("house/house.json")).unwrap() != house);
     let fresh = dir.join("fresh");
     sasra(&[
@@ -259,6 +276,8 @@ fn demo_writes_frames_and_a_map() {
         "5",
         "--size",
         "24",
+        "--epochs",
+        "0",
         "--out",
         fresh.to_str().unwrap(),
     ]);

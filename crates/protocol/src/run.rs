@@ -841,8 +841,12 @@ impl Run {
         current.val = Some(stats);
         let better = match state.best.and_then(|b| state.epochs_val(b)) {
             None => true,
+            // SPL, then SR; a tie goes to the later epoch (validation cannot tell them apart,
+            // so the longer-trained model is kept) and does not count against the patience: a
+            // model that reaches no goal yet is not stopped for it, nor kept at its first epoch.
             Some(best) => {
-                stats.spl > best.spl || (stats.spl == best.spl && stats.success > best.success)
+                let key = |s: &Aggregate| (s.spl, s.success);
+                key(&stats) >= key(best)
             }
         };
         if better {
@@ -910,8 +914,8 @@ fn seeded_subset(len: usize, n: usize, seed: u64, label: u64) -> Vec<usize> {
     idx
 }
 
-/// A seeded subset of `n` val_seen episodes (file order kept), written into the run as
-/// `val_seen/val_seen.json.gz` with its ground truth, so the run says what it validated on.
+/// The validation subset of a run: `n` episodes of val_seen as [`write_split_subset`] draws
+/// them, in `<dir>/val_seen/`.
 fn write_val_subset(
     file: &Path,
     dir: &Path,
@@ -919,19 +923,37 @@ fn write_val_subset(
     seed: u64,
 ) -> Result<PathBuf, ProtocolError> {
     let out = dir.join("val_seen").join("val_seen.json.gz");
+    write_split_subset(file, &out, n, seed, 0x7a15_0000)?;
+    Ok(out)
+}
+
+/// Writes `n` episodes of the split `file` (all when it has no more) and their ground truth
+/// to `out` (and `out`'s `_gt` beside it): a seeded draw (`label` keeps different uses apart),
+/// in the split's order. Same inputs, same bytes.
+///
+/// # Errors
+/// An unreadable split or ground truth, or a file that cannot be written, named.
+pub fn write_split_subset(
+    file: &Path,
+    out: &Path,
+    n: usize,
+    seed: u64,
+    label: u64,
+) -> Result<(), ProtocolError> {
     let mut dataset = read_dataset(file)?;
     let gt = read_ground_truth(&sasra_data::ground_truth_path(file))?;
-    let idx = seeded_subset(dataset.episodes.len(), n, seed, 0x7a15_0000);
+    let idx = seeded_subset(dataset.episodes.len(), n, seed, label);
     let episodes = std::mem::take(&mut dataset.episodes);
     dataset.episodes = idx.iter().map(|&i| episodes[i].clone()).collect();
     let ids: std::collections::BTreeSet<u64> =
         dataset.episodes.iter().map(|e| e.episode_id).collect();
     let gt: sasra_data::GroundTruthMap = gt.into_iter().filter(|(k, _)| ids.contains(k)).collect();
-    let parent = dir.join("val_seen");
-    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    write_dataset(&dataset, &out)?;
-    write_ground_truth(&gt, &sasra_data::ground_truth_path(&out))?;
-    Ok(out)
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent).map_err(io(parent))?;
+    }
+    write_dataset(&dataset, out)?;
+    write_ground_truth(&gt, &sasra_data::ground_truth_path(out))?;
+    Ok(())
 }
 
 /// Points `<dir>/<name>` at `target` (relative to `dir`), replacing the link atomically.

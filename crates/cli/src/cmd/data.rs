@@ -143,7 +143,7 @@ fn short_name(k: usize, f: &Path) -> String {
     format!("[{k}] {}", name.trim_end_matches(".json.gz"))
 }
 
-fn shuffle(split: &Path, out: &Path, seed: u64) -> Result<()> {
+pub(crate) fn shuffle(split: &Path, out: &Path, seed: u64) -> Result<()> {
     let split_file = super::eval::split_file(split)?;
     let gt_file = sasra_data::ground_truth_path(&split_file);
     let name = split_file

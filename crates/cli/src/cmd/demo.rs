@@ -1,15 +1,21 @@
-//! The quick start: a house, an expert walk to a goal, and the pictures of what it saw.
+//! The quick start: a house, an expert walk to a goal and the pictures of what it saw; the tiny
+//! benchmark, a small SASRA trained on it by the protocol, its evaluation beside the blind
+//! agents and the oracle, and one of its episodes drawn step by step.
 
-use crate::args::DemoArgs;
+use crate::args::{DemoArgs, ShowArgs};
 use crate::picture::{class_image, depth_image, Image, TopDown};
 use anyhow::{bail, Context, Result};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use sasra_agent::LearnedAgent;
 use sasra_env::{rollout, EnvConfig, EpisodeSpec, ExpertPolicy, World};
 use sasra_episodes::{generate_benchmark, Preset};
 use sasra_eval::AgentKind;
+use sasra_map::MapConfig;
 use sasra_metrics::Aggregate;
+use sasra_model::{ModelConfig, ModelKind, Preset as ModelPreset};
+use sasra_protocol::{ProtocolConfig, Regime, RunOptions};
 use sasra_render::{write_rgb_png, CameraSpec, Outputs};
 use sasra_scene::gen::{generate, GenConfig};
 use sasra_scene::{Pose, Rng, Scene};
@@ -21,7 +27,9 @@ const DISTANCE_RANGE_M: (f32, f32) = (5.0, 20.0);
 const TRIES: usize = 500;
 
 /// What a demo writes in its `--out`, and the marker that says a directory holds one.
-const MADE: [&str; 5] = ["house", "frames", "map.png", "bench", "eval"];
+const MADE: [&str; 7] = [
+    "house", "frames", "map.png", "bench", "eval", "train", "show",
+];
 const MARKER: &str = "demo.json";
 
 pub fn run(a: &DemoArgs) -> Result<()> {
@@ -139,6 +147,10 @@ fn benchmark(a: &DemoArgs) -> Result<()> {
         )?;
         rows.push((agent.name(), stats));
     }
+    if a.epochs > 0 {
+        let stats = sasra(a, &bench, &split, &scenes)?;
+        rows.insert(2, ("sasra", stats));
+    }
     let table: Vec<(&str, &Aggregate)> = rows.iter().map(|(n, s)| (*n, s)).collect();
     say!(
         "\nthe tiny benchmark's val_unseen ({}), seed {}:",
@@ -151,6 +163,74 @@ fn benchmark(a: &DemoArgs) -> Result<()> {
         a.out.join("eval").display()
     );
     Ok(())
+}
+
+/// A small SASRA trained by the protocol on the tiny benchmark (teacher forcing for
+/// `--epochs`, then one DAgger round), evaluated on val_unseen, and one of its episodes drawn
+/// as the paper's Figure 4 draws one (its first success, else its first episode).
+fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggregate> {
+    let run = a.out.join("train").join("sasra");
+    let opts = RunOptions {
+        bench_dir: bench.to_path_buf(),
+        out_dir: run.clone(),
+        model: ModelConfig::preset(ModelKind::Sasra, None, ModelPreset::Tiny)?,
+        map: MapConfig::default(),
+        env: EnvConfig::default(),
+        protocol: ProtocolConfig {
+            regime: Regime::TfDagger,
+            batch_size: 4,
+            max_epochs: a.epochs,
+            patience: a.epochs,
+            min_lr: 1e-4,
+            max_lr: 3e-3,
+            lr_cycle_epochs: 2.0,
+            dagger_rounds: 1,
+            dagger_epochs: 1,
+            dagger_episodes: Some(12),
+            ..ProtocolConfig::default()
+        },
+        seed: a.seed,
+        word_embeddings: None,
+        start_checkpoint: None,
+    };
+    eprintln!(
+        "training a small SASRA on the tiny benchmark's train split ({})",
+        run.display()
+    );
+    super::train::run_protocol(&opts)?;
+    let checkpoint = run.join("best").join("checkpoint.safetensors");
+    let learned = LearnedAgent::load(&checkpoint, &EnvConfig::default())
+        .with_context(|| format!("cannot load {}", checkpoint.display()))?;
+    let learned = Arc::new(learned);
+    let eval_dir = a.out.join("eval").join("sasra");
+    let env = learned.env_config().clone();
+    let opts = super::eval::options(learned.clone(), env, split, scenes, &eval_dir, a.seed);
+    let stats = super::eval::run_batched(&opts, learned, super::eval::DEFAULT_BATCH)?;
+    let lines = std::fs::read_to_string(eval_dir.join(sasra_eval::EPISODES_FILE))
+        .context("the evaluation's episodes.jsonl")?;
+    let episodes: Vec<sasra_eval::EpisodeLine> = lines
+        .lines()
+        .map(serde_json::from_str)
+        .collect::<Result<_, _>>()
+        .context("the evaluation's episodes.jsonl")?;
+    let first_success = episodes
+        .iter()
+        .filter(|e| e.success == 1.0)
+        .map(|e| e.episode_id)
+        .min();
+    let first = episodes.iter().map(|e| e.episode_id).min();
+    if let Some(episode) = first_success.or(first) {
+        super::show::run(&ShowArgs {
+            checkpoint,
+            split: split.to_path_buf(),
+            scenes: scenes.to_path_buf(),
+            episode,
+            out: a.out.join("show"),
+            overview: 6,
+            max_steps: None,
+        })?;
+    }
+    Ok(stats)
 }
 
 /// A start and goal on the main island, `DISTANCE_RANGE_M` apart by geodesic distance.

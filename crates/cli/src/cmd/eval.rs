@@ -94,7 +94,7 @@ fn agent(name: &str, checkpoint: Option<&Path>) -> Result<Agent> {
 }
 
 /// The evaluation of `agent` under `env` on a split, results in `out`.
-fn options(
+pub(crate) fn options(
     agent: Arc<dyn AgentFactory>,
     env: EnvConfig,
     split_file: &Path,

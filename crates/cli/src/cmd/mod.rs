@@ -7,6 +7,7 @@ mod eval;
 mod map;
 mod progress;
 mod render;
+mod reproduce;
 mod scene;
 mod show;
 mod train;
@@ -27,6 +28,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Train(a) => train::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Show(a) => show::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
     }
 }
 

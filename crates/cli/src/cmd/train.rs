@@ -50,9 +50,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         word_embeddings: a.embeddings.clone(),
         start_checkpoint: a.from.clone(),
     };
-    let reporter = Reporter::new();
-    let report = sasra_protocol::run(&opts, &|p| reporter.show(p))?;
-    reporter.finish();
+    let report = run_protocol(&opts)?;
     match (&report.best_epoch, &report.best) {
         (Some(epoch), Some(best)) => say!(
             "{} epochs{}; best epoch {epoch}: val_seen SR {:.3}, SPL {:.3}, nDTW {:.3}, NE {:.2} m ({} episodes)",
@@ -79,6 +77,14 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         report.out_dir.join("best/checkpoint.safetensors").display()
     );
     Ok(())
+}
+
+/// Runs (or resumes) the protocol with progress on stderr.
+pub(crate) fn run_protocol(opts: &RunOptions) -> Result<sasra_protocol::RunReport> {
+    let reporter = Reporter::new();
+    let report = sasra_protocol::run(opts, &|p| reporter.show(p))?;
+    reporter.finish();
+    Ok(report)
 }
 
 /// Progress on stderr, one [`super::progress::Progress`] per stage: a bar on a terminal,

@@ -1,0 +1,181 @@
+//! The three scales of `sasra reproduce`. Every figure says at which scale it was measured.
+
+use sasra_episodes::Preset as BenchPreset;
+use sasra_model::Preset as ModelPreset;
+use sasra_protocol::{ProtocolConfig, Regime};
+use serde::Serialize;
+
+/// How large a reproduction is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Everything end to end at the tiny presets in minutes: the plumbing, not a result.
+    Smoke,
+    /// Both tables at one seed in under 2.5 hours on 2 cores: the paper-size benchmark, the
+    /// tiny model preset, 300 training episodes, at most 6 epochs of teacher forcing and one
+    /// DAgger round of 2, evaluations on 100 episodes of each validation split.
+    Small,
+    /// The paper's protocol at the paper's sizes (H 512, 10,819 training episodes, 20 epochs,
+    /// 3 DAgger rounds, whole validation splits), three seeds.
+    Paper,
+}
+
+/// Everything a scale fixes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScaleConfig {
+    pub scale: Scale,
+    /// The benchmark `sasra data gen` makes: its preset and seed.
+    pub bench_preset: BenchPreset,
+    pub bench_seed: u64,
+    /// The model sizes every learned agent is trained at.
+    pub model_preset: ModelPreset,
+    /// The protocol's settings (the regime is set per phase).
+    pub protocol: ProtocolConfig,
+    /// Each agent is evaluated on a seeded subset of this many episodes of val_seen and of
+    /// val_unseen (the same episodes for every agent and seed); `None` = the whole splits.
+    pub eval_episodes: Option<usize>,
+    /// Training seeds when `--seeds` is not given.
+    pub default_seeds: usize,
+    /// Episodes evaluated side by side by a learned agent.
+    pub eval_batch: usize,
+    /// The wall time on this project's 2-core machine: measured, or projected and saying so.
+    pub wall_time: &'static str,
+}
+
+impl Scale {
+    /// The scale called `name` (smoke, small or paper).
+    pub fn from_name(name: &str) -> Option<Scale> {
+        match name {
+            "smoke" => Some(Scale::Smoke),
+            "small" => Some(Scale::Small),
+            "paper" => Some(Scale::Paper),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Smoke => "smoke",
+            Scale::Small => "small",
+            Scale::Paper => "paper",
+        }
+    }
+
+    /// What this scale runs.
+    pub fn config(self) -> ScaleConfig {
+        let paper = ProtocolConfig::default();
+        match self {
+            Scale::Smoke => ScaleConfig {
+                scale: self,
+                bench_preset: BenchPreset::Tiny,
+                bench_seed: 0,
+                model_preset: ModelPreset::Tiny,
+                protocol: ProtocolConfig {
+                    regime: Regime::Tf,
+                    batch_size: 2,
+                    max_epochs: 1,
+                    patience: 1,
+                    min_lr: 1e-4,
+                    max_lr: 1e-3,
+                    lr_cycle_epochs: 4.0,
+                    grad_clip_norm: Some(1.0),
+                    dagger_rounds: 1,
+                    dagger_beta: 0.75,
+                    dagger_epochs: 1,
+                    dagger_episodes: Some(2),
+                    train_episodes: Some(4),
+                    val_episodes: Some(2),
+                    eval_batch: 4,
+                },
+                eval_episodes: Some(3),
+                default_seeds: 1,
+                eval_batch: 4,
+                wall_time: "a few minutes (measured: see the README)",
+            },
+            Scale::Small => ScaleConfig {
+                scale: self,
+                bench_preset: BenchPreset::Paper,
+                bench_seed: 0,
+                model_preset: ModelPreset::Tiny,
+                protocol: ProtocolConfig {
+                    regime: Regime::Tf,
+                    batch_size: 5,
+                    max_epochs: 6,
+                    patience: 3,
+                    min_lr: 1e-4,
+                    max_lr: 1e-3,
+                    lr_cycle_epochs: 4.0,
+                    grad_clip_norm: Some(1.0),
+                    dagger_rounds: 1,
+                    dagger_beta: 0.75,
+                    dagger_epochs: 2,
+                    dagger_episodes: Some(150),
+                    train_episodes: Some(300),
+                    val_episodes: Some(24),
+                    eval_batch: 16,
+                },
+                eval_episodes: Some(100),
+                default_seeds: 1,
+                eval_batch: 16,
+                wall_time: "about 2 hours at one seed (measured: see the README)",
+            },
+            Scale::Paper => ScaleConfig {
+                scale: self,
+                bench_preset: BenchPreset::Paper,
+                bench_seed: 0,
+                model_preset: ModelPreset::Paper,
+                protocol: ProtocolConfig {
+                    regime: Regime::Tf,
+                    ..paper
+                },
+                eval_episodes: None,
+                default_seeds: 3,
+                eval_batch: 16,
+                wall_time: "not measured; projected at months on 2 cores (a quick-preset epoch over the \
+                            10,819 training episodes takes about 2.8 hours, the paper preset several \
+                            times that, and the protocol runs up to 32 epochs for each of 12 agents \
+                            and 3 seeds)",
+            },
+        }
+    }
+}
+
+impl ScaleConfig {
+    /// The protocol for one phase: teacher forcing, or DAgger from teacher forcing's best.
+    pub fn protocol_for(&self, regime: Regime) -> ProtocolConfig {
+        ProtocolConfig {
+            regime,
+            ..self.protocol.clone()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scale_is_valid_and_named() {
+        for s in [Scale::Smoke, Scale::Small, Scale::Paper] {
+            assert_eq!(Scale::from_name(s.name()), Some(s));
+            let c = s.config();
+            c.protocol_for(Regime::Tf).validate().unwrap();
+            c.protocol_for(Regime::Dagger).validate().unwrap();
+            c.bench_preset.config().validate().unwrap();
+        }
+        assert_eq!(Scale::from_name("huge"), None);
+    }
+
+    #[test]
+    fn the_paper_scale_is_the_papers_protocol() {
+        let c = Scale::Paper.config();
+        assert_eq!(
+            c.protocol_for(Regime::TfDagger),
+            ProtocolConfig::default(),
+            "the paper scale must be the protocol's (paper) defaults"
+        );
+        assert_eq!(c.model_preset, ModelPreset::Paper);
+        assert_eq!(c.bench_preset, BenchPreset::Paper);
+        assert_eq!(c.eval_episodes, None);
+    }
+}
