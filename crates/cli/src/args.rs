@@ -51,6 +51,11 @@ pub enum Command {
     /// Draw what a trained agent saw and did in one episode, step by step (the paper's
     /// Figure 4): a PNG per step, an animated GIF, an overview and the episode as JSON.
     Show(ShowArgs),
+    /// Pretrain the visual encoders of a model preset on targets the simulator gives for free
+    /// (patch classes and room type for RGB, the layout ahead and free distances for depth),
+    /// from frames in the benchmark's train houses; measured on val_unseen houses against a
+    /// linear probe of the random encoders. Writes backbones.safetensors for --backbones.
+    Pretrain(PretrainArgs),
     /// The paper's experiments in one resumable command: the benchmark, every model of Tables
     /// 1 and 2 trained by the protocol (teacher forcing, then DAgger), each evaluated on
     /// val_seen and val_unseen beside the blind agents, the paired tests of the paper's claims,
@@ -100,6 +105,56 @@ pub struct ReproduceArgs {
     /// Training seeds 0..N (default: 1 for smoke and small, 3 for paper).
     #[arg(long)]
     pub seeds: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Targets (the heads are discarded; only the encoders are kept, frozen):
+  RGB encoder, 7 x 7 feature grid: which mpcat40 classes cover at least 5% of each cell (a
+    1 x 1 convolution per cell, binary cross-entropy), and the room type the agent stands in
+    (a linear layer over the pooled grid, cross-entropy): the in-simulator analogue of
+    ImageNet's object categories.
+  depth encoder, 4 x 4 feature grid: the navigable layout of the 4 m x 4 m square ahead as
+    8 x 8 cells (binary cross-entropy), and the free distance along headings -40..40 degrees
+    up to 5 m (squared error): what DD-PPO's depth encoder has to know to avoid walls.
+The same heads are trained on the frozen random encoders of the same seed (the encoders a
+training run of that seed would use): the linear probe the pretrained encoders must beat.
+Held-out metrics on --val-frames frames of val_unseen houses (never rendered for training),
+with 95% bootstrap intervals over frames and the paired difference: results.json.
+
+Run directory: pretrain.json, state.json (epochs done), checkpoints/epoch_NNN/, log.jsonl,
+results.json, backbones.safetensors. Re-running the same command resumes it.
+
+Examples:
+  sasra pretrain --bench bench --preset quick --out pre/quick
+  sasra train --bench bench --preset quick --backbones pre/quick/backbones.safetensors --out runs/q"
+)]
+pub struct PretrainArgs {
+    /// A benchmark directory (train/, val_unseen/, scenes/).
+    #[arg(long)]
+    pub bench: PathBuf,
+    /// Model sizes whose encoders are pretrained (they fix the image sizes and channels).
+    #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
+    pub preset: ModelPresetArg,
+    /// The run directory (created; an existing one is resumed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Training frames, spread over the train houses.
+    #[arg(long, default_value_t = 4000)]
+    pub frames: usize,
+    /// Held-out frames, spread over the val_unseen houses.
+    #[arg(long, default_value_t = 1000)]
+    pub val_frames: usize,
+    #[arg(long, default_value_t = 8)]
+    pub epochs: usize,
+    #[arg(long, default_value_t = 32)]
+    pub batch_size: usize,
+    /// Adam's learning rate.
+    #[arg(long, default_value_t = 1e-3)]
+    pub lr: f64,
+    /// Seed of the encoders' starting weights, the heads, the poses and the order.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -173,6 +228,11 @@ pub struct TrainArgs {
     /// The checkpoint (`.../checkpoint.safetensors`) that --regime dagger starts from.
     #[arg(long = "from")]
     pub from: Option<PathBuf>,
+    /// Frozen encoders to train with instead of random ones (`sasra pretrain`'s
+    /// backbones.safetensors, checked against the preset; copied into the run and part of its
+    /// identity). A --regime dagger run defaults to the ones beside --from.
+    #[arg(long)]
+    pub backbones: Option<PathBuf>,
     /// Teacher forcing: at most this many epochs (paper: 20).
     #[arg(long, default_value_t = 20)]
     pub max_epochs: usize,

@@ -78,11 +78,13 @@ impl Default for EnvConfig {
 }
 
 impl EnvConfig {
-    pub(crate) fn rgb_camera(&self) -> CameraSpec {
+    /// The RGB camera the environment renders with.
+    pub fn rgb_camera(&self) -> CameraSpec {
         self.camera(self.rgb_size_px)
     }
 
-    pub(crate) fn depth_camera(&self) -> CameraSpec {
+    /// The depth and semantic camera the environment renders with.
+    pub fn depth_camera(&self) -> CameraSpec {
         self.camera(self.depth_size_px)
     }
 

@@ -16,4 +16,4 @@ pub mod stats;
 pub use plan::{Agent, Arm, Phase, ARMS};
 pub use report::{Report, Results};
 pub use scale::{Scale, ScaleConfig};
-pub use stats::{bootstrap, paired, Interval, Verdict};
+pub use stats::{bootstrap, bootstrap_statistic, paired, Interval, Verdict};

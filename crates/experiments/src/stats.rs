@@ -96,6 +96,39 @@ pub fn bootstrap(values: &[Vec<f64>], resamples: usize, rng_seed: u64) -> Interv
     }
 }
 
+/// A statistic of `n` items that is not a mean (an F1 score, an IoU) and its 95% percentile
+/// bootstrap interval: `stat` gets the indices of a resample (all of `0..n` for the point
+/// value), `resamples` times, drawn from `rng_seed`.
+///
+/// # Panics
+/// When `n` is 0.
+pub fn bootstrap_statistic(
+    n: usize,
+    resamples: usize,
+    rng_seed: u64,
+    stat: impl Fn(&[usize]) -> f64,
+) -> Interval {
+    assert!(n > 0, "bootstrap of no items");
+    let all: Vec<usize> = (0..n).collect();
+    let mean = stat(&all);
+    let mut rng = Rng::derive(rng_seed, 0xb007_0001);
+    let mut idx = vec![0usize; n];
+    let mut values: Vec<f64> = (0..resamples)
+        .map(|_| {
+            for i in idx.iter_mut() {
+                *i = rng.range_usize(0, n);
+            }
+            stat(&idx)
+        })
+        .collect();
+    values.sort_by(f64::total_cmp);
+    Interval {
+        mean,
+        lo: quantile(&values, 0.025),
+        hi: quantile(&values, 0.975),
+    }
+}
+
 /// `a - b` per (seed, episode), bootstrapped as [`bootstrap`] does.
 ///
 /// # Panics
@@ -164,6 +197,20 @@ mod tests {
         let half = (ci.hi - ci.lo) / 2.0;
         assert!((half - 0.0392).abs() < 0.006, "half-width {half}");
         assert!(ci.lo < 0.2 && ci.hi > 0.2);
+    }
+
+    #[test]
+    fn a_statistic_of_resampled_items_matches_the_mean_bootstrap_for_a_mean() {
+        let v: Vec<f64> = (0..300)
+            .map(|i| if i % 4 == 0 { 1.0 } else { 0.0 })
+            .collect();
+        let by_mean = bootstrap(std::slice::from_ref(&v), 1000, 4);
+        let by_stat = bootstrap_statistic(v.len(), 1000, 4, |idx| {
+            idx.iter().map(|&i| v[i]).sum::<f64>() / idx.len() as f64
+        });
+        assert!((by_stat.mean - 0.25).abs() < 1e-12);
+        assert!((by_stat.lo - by_mean.lo).abs() < 0.02 && (by_stat.hi - by_mean.hi).abs() < 0.02);
+        assert!(by_stat.lo < 0.25 && by_stat.hi > 0.25);
     }
 
     #[test]

@@ -88,6 +88,12 @@ const IMAGENET_STD: [f32; 3] = [0.229, 0.224, 0.225];
 impl Backbones {
     /// Random (seeded) backbones for the config, in inference mode, without gradients.
     pub fn new(cfg: &ModelConfig, device: &Device, seed: u64) -> Result<Self, ModelError> {
+        Ok(Self::trainable(cfg, device, seed)?.no_grad().valid())
+    }
+
+    /// The same random (seeded) backbones as [`Backbones::new`], with their parameters
+    /// trainable: what `sasra pretrain` starts from.
+    pub fn trainable(cfg: &ModelConfig, device: &Device, seed: u64) -> Result<Self, ModelError> {
         cfg.validate()?;
         let b = seeded(device, seed, || {
             let small = cfg.backbone == BackboneKind::SmallCnn;
@@ -101,7 +107,12 @@ impl Backbones {
                 cfg: cfg.clone(),
             }
         });
-        Ok(b.no_grad().valid())
+        Ok(b)
+    }
+
+    /// The config the backbones were built for.
+    pub fn config(&self) -> &ModelConfig {
+        &self.cfg
     }
 
     /// Loads the backbones' weights from a safetensors file written by [`Backbones::save`]
@@ -125,6 +136,36 @@ impl Backbones {
 
     /// Runs both backbones over a run of frames (any batch size; no gradients).
     pub fn encode_frames(&self, frames: &[StepObs]) -> Result<FrameFeatures, ModelError> {
+        let cfg = &self.cfg;
+        let n = frames.len();
+        if n == 0 {
+            return Ok(FrameFeatures {
+                rgb_channels: cfg.rgb_channels,
+                depth_channels: cfg.depth_channels,
+                ..Default::default()
+            });
+        }
+        let (rgb, depth) = self.input_tensors(frames, &self.device())?;
+        let (fr, fd) = self.forward(rgb, depth);
+        Ok(FrameFeatures {
+            frames: n,
+            rgb_channels: cfg.rgb_channels,
+            depth_channels: cfg.depth_channels,
+            rgb: tensor_to_vec(fr)?,
+            depth: tensor_to_vec(fd)?,
+        })
+    }
+
+    /// The backbones' inputs for a non-empty run of frames on `device`: RGB `[n, 3, S, S]`
+    /// (0..1, or ImageNet-normalised for ResNet-50) and depth `[n, 1, S, S]`.
+    ///
+    /// # Errors
+    /// A frame whose images are not the config's sizes.
+    pub fn input_tensors(
+        &self,
+        frames: &[StepObs],
+        device: &Device,
+    ) -> Result<(Tensor<4>, Tensor<4>), ModelError> {
         let cfg = &self.cfg;
         let (rs, ds) = (cfg.rgb_size_px, cfg.depth_size_px);
         let n = frames.len();
@@ -156,24 +197,9 @@ impl Backbones {
             }
             depth.extend_from_slice(f.depth);
         }
-        if n == 0 {
-            return Ok(FrameFeatures {
-                rgb_channels: cfg.rgb_channels,
-                depth_channels: cfg.depth_channels,
-                ..Default::default()
-            });
-        }
-        let device = self.device();
-        let rgb = Tensor::<4>::from_data(TensorData::new(rgb, [n, 3, rs, rs]), &device);
-        let depth = Tensor::<4>::from_data(TensorData::new(depth, [n, 1, ds, ds]), &device);
-        let (fr, fd) = self.forward(rgb, depth);
-        Ok(FrameFeatures {
-            frames: n,
-            rgb_channels: cfg.rgb_channels,
-            depth_channels: cfg.depth_channels,
-            rgb: tensor_to_vec(fr)?,
-            depth: tensor_to_vec(fd)?,
-        })
+        let rgb = Tensor::<4>::from_data(TensorData::new(rgb, [n, 3, rs, rs]), device);
+        let depth = Tensor::<4>::from_data(TensorData::new(depth, [n, 1, ds, ds]), device);
+        Ok((rgb, depth))
     }
 
     /// Tensors in, tensors out: RGB `[n, 3, S, S]`, depth `[n, 1, S, S]` ->

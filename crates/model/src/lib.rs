@@ -26,6 +26,7 @@ pub mod fused;
 pub mod glove;
 pub mod loss;
 pub mod model;
+pub mod pretrain;
 pub mod resnet;
 pub mod sasra;
 pub mod train;

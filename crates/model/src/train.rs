@@ -177,28 +177,7 @@ impl Trainer {
     /// # Errors
     /// The state could not be serialised or the file written.
     pub fn save_optimizer(&self, path: &Path) -> Result<(), ModelError> {
-        let fail = |message: String| ModelError::Checkpoint {
-            path: path.to_path_buf(),
-            message: format!("optimizer state: {message}"),
-        };
-        let state = self
-            .optim
-            .into_bytes()
-            .map_err(|e| fail(e.to_string()))
-            .and_then(|b| in_name_order(b).map_err(|e| fail(e.to_string())))?;
-        let manifest = serde_json::to_vec(&param_manifest(&self.model)).unwrap_or_default();
-        let mut bytes = Vec::with_capacity(OPTIM_MAGIC.len() + 8 + manifest.len() + state.len());
-        bytes.extend_from_slice(OPTIM_MAGIC);
-        bytes.extend_from_slice(&(manifest.len() as u64).to_le_bytes());
-        bytes.extend_from_slice(&manifest);
-        bytes.extend_from_slice(&state[..]);
-        let io = |source| ModelError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let tmp = crate::checkpoint::temp_beside(path);
-        std::fs::write(&tmp, &bytes).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        save_optimizer_state(&self.optim, &self.model, path)
     }
 
     /// Restores Adam's state saved by [`Trainer::save_optimizer`] for this same model (every
@@ -207,44 +186,8 @@ impl Trainer {
     /// # Errors
     /// A missing, truncated or foreign file, or one saved for another model, naming it.
     pub fn load_optimizer(&mut self, path: &Path) -> Result<(), ModelError> {
-        let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let fail = |message: String| ModelError::Checkpoint {
-            path: path.to_path_buf(),
-            message,
-        };
-        let rest = bytes
-            .strip_prefix(OPTIM_MAGIC)
-            .ok_or_else(|| fail("not an optimizer state written by sasra".into()))?;
-        let len = rest
-            .get(..8)
-            .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()) as usize)
-            .ok_or_else(|| fail("truncated header".into()))?;
-        let manifest = rest
-            .get(8..8usize.saturating_add(len))
-            .ok_or_else(|| fail("truncated manifest".into()))?;
-        let saved: Vec<String> =
-            serde_json::from_slice(manifest).map_err(|e| fail(format!("manifest: {e}")))?;
-        let ours = param_manifest(&self.model);
-        if let Some((a, b)) = saved.iter().zip(&ours).find(|(a, b)| a != b) {
-            return Err(fail(format!(
-                "saved for parameter {a}, this model has {b} there: the state of another model"
-            )));
-        }
-        if saved.len() != ours.len() {
-            return Err(fail(format!(
-                "saved for {} parameters, this model has {}: the state of another model",
-                saved.len(),
-                ours.len()
-            )));
-        }
-        let state = burn::tensor::Bytes::from_bytes_vec(rest[8 + len..].to_vec());
-        let record = burn::optim::OptimizerRecord::from_bytes(state)
-            .map_err(|e| fail(format!("optimizer state: {e}")))?;
         let optim = std::mem::replace(&mut self.optim, AdamConfig::new().init());
-        self.optim = optim.load_record(record);
+        self.optim = load_optimizer_state(optim, &self.model, path)?;
         Ok(())
     }
 
@@ -354,8 +297,85 @@ fn in_name_order(bytes: burn::tensor::Bytes) -> Result<burn::tensor::Bytes, burn
     writer.into_bytes()
 }
 
+/// Writes an optimizer's state for `module` atomically to `path`: a magic, a manifest of the
+/// module's parameters (path and shape) and burn's burnpack bytes with the tensors in name
+/// order (so the same state gives the same bytes).
+pub(crate) fn save_optimizer_state<M: Module>(
+    optim: &ModuleOptimizer,
+    module: &M,
+    path: &Path,
+) -> Result<(), ModelError> {
+    let fail = |message: String| ModelError::Checkpoint {
+        path: path.to_path_buf(),
+        message: format!("optimizer state: {message}"),
+    };
+    let state = optim
+        .into_bytes()
+        .map_err(|e| fail(e.to_string()))
+        .and_then(|b| in_name_order(b).map_err(|e| fail(e.to_string())))?;
+    let manifest = serde_json::to_vec(&param_manifest(module)).unwrap_or_default();
+    let mut bytes = Vec::with_capacity(OPTIM_MAGIC.len() + 8 + manifest.len() + state.len());
+    bytes.extend_from_slice(OPTIM_MAGIC);
+    bytes.extend_from_slice(&(manifest.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&manifest);
+    bytes.extend_from_slice(&state[..]);
+    let io = |source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let tmp = crate::checkpoint::temp_beside(path);
+    std::fs::write(&tmp, &bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// `optim` with the state [`save_optimizer_state`] wrote for this same module (every
+/// parameter path and shape as saved).
+pub(crate) fn load_optimizer_state<M: Module>(
+    optim: ModuleOptimizer,
+    module: &M,
+    path: &Path,
+) -> Result<ModuleOptimizer, ModelError> {
+    let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let fail = |message: String| ModelError::Checkpoint {
+        path: path.to_path_buf(),
+        message,
+    };
+    let rest = bytes
+        .strip_prefix(OPTIM_MAGIC)
+        .ok_or_else(|| fail("not an optimizer state written by sasra".into()))?;
+    let len = rest
+        .get(..8)
+        .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()) as usize)
+        .ok_or_else(|| fail("truncated header".into()))?;
+    let manifest = rest
+        .get(8..8usize.saturating_add(len))
+        .ok_or_else(|| fail("truncated manifest".into()))?;
+    let saved: Vec<String> =
+        serde_json::from_slice(manifest).map_err(|e| fail(format!("manifest: {e}")))?;
+    let ours = param_manifest(module);
+    if let Some((a, b)) = saved.iter().zip(&ours).find(|(a, b)| a != b) {
+        return Err(fail(format!(
+            "saved for parameter {a}, this model has {b} there: the state of another model"
+        )));
+    }
+    if saved.len() != ours.len() {
+        return Err(fail(format!(
+            "saved for {} parameters, this model has {}: the state of another model",
+            saved.len(),
+            ours.len()
+        )));
+    }
+    let state = burn::tensor::Bytes::from_bytes_vec(rest[8 + len..].to_vec());
+    let record = burn::optim::OptimizerRecord::from_bytes(state)
+        .map_err(|e| fail(format!("optimizer state: {e}")))?;
+    Ok(optim.load_record(record))
+}
+
 /// `path [shape]` of every float parameter of `model`, in visiting order.
-fn param_manifest(model: &Model) -> Vec<String> {
+fn param_manifest<M: Module>(model: &M) -> Vec<String> {
     struct Paths {
         at: Vec<String>,
         out: Vec<String>,

@@ -82,6 +82,10 @@ pub struct RunOptions {
     pub word_embeddings: Option<PathBuf>,
     /// The checkpoint the `dagger` regime starts from.
     pub start_checkpoint: Option<PathBuf>,
+    /// Frozen encoders to use instead of random ones drawn from the seed (`sasra pretrain`'s
+    /// `backbones.safetensors`), copied into the run. Without it, a `dagger` run takes the
+    /// ones beside its starting checkpoint.
+    pub backbones: Option<PathBuf>,
 }
 
 /// The stage a progress report is about.
@@ -274,7 +278,31 @@ impl Run {
         let mut model_cfg = opts.model.clone();
         model_cfg.freeze_word_embeddings |= opts.word_embeddings.is_some();
         let backbones_file = dir.join(BACKBONES);
+        let source = opts.backbones.clone().or_else(|| {
+            let beside = opts.start_checkpoint.as_ref()?.with_file_name(BACKBONES);
+            beside.is_file().then_some(beside)
+        });
+        if let Some(src) = &source {
+            // The encoders must fit the model before anything is written.
+            Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(src)?;
+        }
         let backbones = if backbones_file.is_file() {
+            if let Some(src) = &source {
+                if hash(src)? != hash(&backbones_file)? {
+                    return Err(ProtocolError::Options {
+                        field: "backbones",
+                        problem: format!(
+                            "{} are not the encoders this run was made with ({}); use another --out",
+                            src.display(),
+                            backbones_file.display()
+                        ),
+                    });
+                }
+            }
+            Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(&backbones_file)?
+        } else if let Some(src) = &source {
+            let bytes = std::fs::read(src).map_err(io(src))?;
+            write_atomic(&backbones_file, &bytes)?;
             Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(&backbones_file)?
         } else {
             let b = Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?;

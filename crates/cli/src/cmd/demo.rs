@@ -192,6 +192,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
         seed: a.seed,
         word_embeddings: None,
         start_checkpoint: None,
+        backbones: None,
     };
     eprintln!(
         "training a small SASRA on the tiny benchmark's train split ({})",

@@ -5,6 +5,7 @@ mod data;
 mod demo;
 mod eval;
 mod map;
+mod pretrain;
 mod progress;
 mod render;
 mod reproduce;
@@ -29,6 +30,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(&a),
         Command::Show(a) => show::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
+        Command::Pretrain(a) => pretrain::run(&a),
     }
 }
 

@@ -317,6 +317,7 @@ impl Experiment {
             seed,
             word_embeddings: None,
             start_checkpoint: (phase == Phase::Dagger).then(|| self.best(arm, Phase::Tf, seed)),
+            backbones: None,
         };
         let report = super::train::run_protocol(&opts)?;
         if report.best_epoch.is_none() {

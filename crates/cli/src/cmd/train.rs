@@ -49,6 +49,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         seed: a.seed,
         word_embeddings: a.embeddings.clone(),
         start_checkpoint: a.from.clone(),
+        backbones: a.backbones.clone(),
     };
     let report = run_protocol(&opts)?;
     match (&report.best_epoch, &report.best) {
@@ -168,6 +169,9 @@ fn fixed_iterations(a: &TrainArgs, model: ModelConfig) -> Result<()> {
     let (Some(split), Some(scenes), Some(iterations)) = (&a.split, &a.scenes, a.iterations) else {
         bail!("fixed-iteration mode needs --split, --scenes and --iterations");
     };
+    if a.backbones.is_some() {
+        bail!("--backbones is for the protocol (--bench); the fixed-iteration mode draws its own");
+    }
     if iterations == 0 {
         bail!("--iterations 0: expected at least 1");
     }
