@@ -77,6 +77,8 @@ pub enum Command {
 
 What it writes in --out:
   bench/                       the benchmark (sasra data gen), unless one of the scale is there
+  pretrain/                    the encoders pretrained in the simulator (sasra pretrain; with
+                               --encoders pretrained, the default)
   splits/                      the evaluation episodes: seeded subsets of val_seen and
                                val_unseen, and val_unseen with shuffled instructions
   runs/<model>/seed_<s>/tf/    each training run (sasra train's run directory); .../dagger/
@@ -105,6 +107,16 @@ pub struct ReproduceArgs {
     /// Training seeds 0..N (default: 1 for smoke and small, 3 for paper).
     #[arg(long)]
     pub seeds: Option<usize>,
+    /// pretrained: first pretrain the preset's encoders (sasra pretrain, into <out>/pretrain)
+    /// and train every model with them; random: the frozen random encoders of each seed.
+    #[arg(long, value_enum, default_value_t = EncodersArg::Pretrained)]
+    pub encoders: EncodersArg,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EncodersArg {
+    Pretrained,
+    Random,
 }
 
 #[derive(Debug, Args)]

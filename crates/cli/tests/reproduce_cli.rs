@@ -45,7 +45,10 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
     );
 
     let stdout = sasra(&args);
-    assert!(stdout.contains("# Table 1, smoke scale"), "{stdout}");
+    assert!(
+        stdout.contains("# Table 1, smoke scale, pretrained encoders"),
+        "{stdout}"
+    );
     let first: Vec<Vec<u8>> = OUTPUTS.iter().map(|f| read(&out, f)).collect();
 
     // Every row of both tables, ours beside the paper's.
@@ -122,6 +125,19 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
             assert!(out.join(d).join(f).is_file(), "{d}/{f}");
         }
     }
+    // The encoders were pretrained first, and every model trained with them.
+    let encoders = read(&out, "pretrain/backbones.safetensors");
+    assert!(out.join("pretrain/results.json").is_file());
+    for run in [
+        "sasra/seed_0/tf",
+        "seq2seq/seed_0/dagger",
+        "sasra-no-sm/seed_0/tf",
+    ] {
+        assert!(
+            read(&out.join("runs").join(run), "backbones.safetensors") == encoders,
+            "{run} did not train with the pretrained encoders"
+        );
+    }
     // The runs are the protocol's own run directories.
     for run in [
         "sasra/seed_0/tf",
@@ -150,6 +166,16 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
         err.contains("field `scale`") && err.contains("another --out"),
         "{err}"
     );
+    let err = sasra_fails(&[
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--encoders",
+        "random",
+        "--out",
+        &out_s,
+    ]);
+    assert!(err.contains("field `encoders`"), "{err}");
 
     // A benchmark of another seed where the scale's belongs is refused, naming the field.
     let other = dir.join("y");

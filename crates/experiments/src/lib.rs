@@ -15,5 +15,5 @@ pub mod stats;
 
 pub use plan::{Agent, Arm, Phase, ARMS};
 pub use report::{Report, Results};
-pub use scale::{Scale, ScaleConfig};
+pub use scale::{PretrainScale, Scale, ScaleConfig};
 pub use stats::{bootstrap, bootstrap_statistic, paired, Interval, Verdict};

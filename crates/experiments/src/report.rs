@@ -387,7 +387,7 @@ impl Report {
     fn heading(&self, what: &str) -> String {
         let seeds: Vec<String> = self.seeds.iter().map(u64::to_string).collect();
         format!(
-            "# {what}, {} scale\n\nOurs: mean over seeds {} and episodes, with its 95% bootstrap interval over both; \
+            "# {what}, {}\n\nOurs: mean over seeds {} and episodes, with its 95% bootstrap interval over both; \
              the paper's figure on the line below. Every agent of a split ran the same episodes.\n\n",
             self.scale,
             seeds.join(", ")
@@ -572,7 +572,7 @@ mod tests {
     /// Every agent on both splits; SASRA (DAgger) solves every other episode, all else none.
     fn results() -> Results {
         let mut r = Results {
-            scale: "test".into(),
+            scale: "test scale".into(),
             seeds: vec![0],
             ..Results::default()
         };

@@ -38,8 +38,20 @@ pub struct ScaleConfig {
     pub default_seeds: usize,
     /// Episodes evaluated side by side by a learned agent.
     pub eval_batch: usize,
+    /// How the scale's encoders are pretrained (`sasra pretrain`) when they are.
+    pub pretrain: PretrainScale,
     /// The wall time on this project's 2-core machine: measured, or projected and saying so.
     pub wall_time: &'static str,
+}
+
+/// `sasra pretrain`'s sizes at a scale.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PretrainScale {
+    pub frames: usize,
+    pub val_frames: usize,
+    pub epochs: usize,
+    pub batch_size: usize,
+    pub lr: f64,
 }
 
 impl Scale {
@@ -90,6 +102,13 @@ impl Scale {
                 eval_episodes: Some(3),
                 default_seeds: 1,
                 eval_batch: 4,
+                pretrain: PretrainScale {
+                    frames: 32,
+                    val_frames: 16,
+                    epochs: 1,
+                    batch_size: 16,
+                    lr: 1e-3,
+                },
                 wall_time: "a few minutes (measured: see the README)",
             },
             Scale::Small => ScaleConfig {
@@ -117,6 +136,13 @@ impl Scale {
                 eval_episodes: Some(100),
                 default_seeds: 1,
                 eval_batch: 16,
+                pretrain: PretrainScale {
+                    frames: 8000,
+                    val_frames: 1000,
+                    epochs: 8,
+                    batch_size: 32,
+                    lr: 1e-3,
+                },
                 wall_time: "about 2 hours at one seed (measured: see the README)",
             },
             Scale::Paper => ScaleConfig {
@@ -131,6 +157,13 @@ impl Scale {
                 eval_episodes: None,
                 default_seeds: 3,
                 eval_batch: 16,
+                pretrain: PretrainScale {
+                    frames: 50_000,
+                    val_frames: 5000,
+                    epochs: 10,
+                    batch_size: 32,
+                    lr: 1e-3,
+                },
                 wall_time: "not measured; projected at months on 2 cores (a quick-preset epoch over the \
                             10,819 training episodes takes about 2.8 hours, the paper preset several \
                             times that, and the protocol runs up to 32 epochs for each of 12 agents \

@@ -21,6 +21,44 @@ pub fn run(a: &PretrainArgs) -> Result<()> {
         lr: a.lr,
         seed: a.seed,
     };
+    let report = run_pretrain(&opts)?;
+    say!(
+        "{} training frames from {} train houses, {} held-out frames from {} val_unseen houses",
+        report.train_frames,
+        report.train_houses,
+        report.val_frames,
+        report.val_unseen_houses
+    );
+    say!(
+        "{:<22} {:>26} {:>26} {:>28}",
+        "held out",
+        "pretrained",
+        "probe of random",
+        "difference"
+    );
+    let f = |i: &sasra_experiments::Interval| format!("{:.3} [{:.3}, {:.3}]", i.mean, i.lo, i.hi);
+    for (name, m) in &report.metrics {
+        say!(
+            "{:<22} {:>26} {:>26} {:>28}",
+            name,
+            f(&m.pretrained),
+            f(&m.probe),
+            format!(
+                "{:+.3} [{:+.3}, {:+.3}]",
+                m.difference.mean, m.difference.lo, m.difference.hi
+            )
+        );
+    }
+    say!(
+        "wrote {} (the encoders; sasra train --backbones) and {}",
+        a.out.join(sasra_pretrain::BACKBONES_FILE).display(),
+        a.out.join("results.json").display()
+    );
+    Ok(())
+}
+
+/// Runs (or resumes) a pretraining run with progress on stderr.
+pub(crate) fn run_pretrain(opts: &PretrainOptions) -> Result<sasra_pretrain::Report> {
     // Test hook: `SASRA_TEST_ABORT_AT=pretrain1:2` aborts the process (as kill -9 would) when
     // epoch 1 reports its second batch.
     let abort_at: Option<(usize, usize)> =
@@ -32,7 +70,7 @@ pub fn run(a: &PretrainArgs) -> Result<()> {
             ))
         });
     let current: Mutex<Option<(Stage, super::progress::Progress)>> = Mutex::new(None);
-    let report = pretrain(&opts, &|p: Progress| {
+    let report = pretrain(opts, &|p: Progress| {
         if let (Some((epoch, n)), Stage::Epoch(e)) = (abort_at, p.stage) {
             if e == epoch && p.done == n {
                 eprintln!("SASRA_TEST_ABORT_AT=pretrain{epoch}:{n}: aborting");
@@ -68,37 +106,5 @@ pub fn run(a: &PretrainArgs) -> Result<()> {
     if let Some((_, bar)) = current.lock().unwrap_or_else(|e| e.into_inner()).take() {
         bar.finish();
     }
-    say!(
-        "{} training frames from {} train houses, {} held-out frames from {} val_unseen houses",
-        report.train_frames,
-        report.train_houses,
-        report.val_frames,
-        report.val_unseen_houses
-    );
-    say!(
-        "{:<22} {:>26} {:>26} {:>28}",
-        "held out",
-        "pretrained",
-        "probe of random",
-        "difference"
-    );
-    let f = |i: &sasra_experiments::Interval| format!("{:.3} [{:.3}, {:.3}]", i.mean, i.lo, i.hi);
-    for (name, m) in &report.metrics {
-        say!(
-            "{:<22} {:>26} {:>26} {:>28}",
-            name,
-            f(&m.pretrained),
-            f(&m.probe),
-            format!(
-                "{:+.3} [{:+.3}, {:+.3}]",
-                m.difference.mean, m.difference.lo, m.difference.hi
-            )
-        );
-    }
-    say!(
-        "wrote {} (the encoders; sasra train --backbones) and {}",
-        a.out.join(sasra_pretrain::BACKBONES_FILE).display(),
-        a.out.join("results.json").display()
-    );
-    Ok(())
+    Ok(report)
 }

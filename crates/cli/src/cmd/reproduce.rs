@@ -9,7 +9,7 @@
 //! recomputed from the evaluated episodes each time, with seeded bootstraps, so they come out
 //! the same bytes.
 
-use crate::args::{ReproduceArgs, ScaleArg, ShowArgs};
+use crate::args::{EncodersArg, ReproduceArgs, ScaleArg, ShowArgs};
 use crate::plot::{LinePlot, Series};
 use anyhow::{bail, Context, Result};
 use sasra_agent::LearnedAgent;
@@ -46,11 +46,13 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
         cfg,
         seeds: (0..seeds as u64).collect(),
         out: a.out.clone(),
+        pretrained: a.encoders == EncodersArg::Pretrained,
     };
     x.check_identity()?;
     let started = Instant::now();
     x.bench()?;
     x.splits()?;
+    x.pretrain()?;
     let units = x.units();
     let mut tracker = Tracker::new(&units);
     for (i, unit) in units.iter().enumerate() {
@@ -66,6 +68,7 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
     let json = serde_json::json!({
         "scale": x.cfg,
         "seeds": x.seeds,
+        "encoders": x.encoders_name(),
         "figure4": figure4,
         "report": report,
     });
@@ -125,9 +128,49 @@ struct Experiment {
     cfg: ScaleConfig,
     seeds: Vec<u64>,
     out: PathBuf,
+    /// Every model trains with the encoders of `pretrain/` (else its seed's random ones).
+    pretrained: bool,
 }
 
 impl Experiment {
+    fn encoders_name(&self) -> &'static str {
+        if self.pretrained {
+            "pretrained"
+        } else {
+            "random"
+        }
+    }
+
+    fn pretrain_dir(&self) -> PathBuf {
+        self.out.join("pretrain")
+    }
+
+    /// Pretrains the scale's encoders (seed 0) when the models are to use them.
+    fn pretrain(&self) -> Result<()> {
+        if !self.pretrained {
+            return Ok(());
+        }
+        eprintln!(
+            "reproduce: pretraining the encoders in {} (sasra pretrain)",
+            self.pretrain_dir().display()
+        );
+        let p = &self.cfg.pretrain;
+        let opts = sasra_pretrain::PretrainOptions {
+            bench_dir: self.bench_dir(),
+            out_dir: self.pretrain_dir(),
+            model: ModelConfig::preset(sasra_model::ModelKind::Sasra, None, self.cfg.model_preset)?,
+            env: EnvConfig::default(),
+            frames: p.frames,
+            val_frames: p.val_frames,
+            epochs: p.epochs,
+            batch_size: p.batch_size,
+            lr: p.lr,
+            seed: 0,
+        };
+        super::pretrain::run_pretrain(&opts)?;
+        Ok(())
+    }
+
     fn bench_dir(&self) -> PathBuf {
         self.out.join("bench")
     }
@@ -175,19 +218,28 @@ impl Experiment {
         std::fs::create_dir_all(&self.out)
             .with_context(|| format!("cannot create {}", self.out.display()))?;
         let path = self.out.join(IDENTITY_FILE);
-        let want = serde_json::json!({ "scale": self.cfg.scale });
+        let want = serde_json::json!({
+            "scale": self.cfg.scale,
+            "encoders": self.encoders_name(),
+        });
         if path.is_file() {
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("cannot read {}", path.display()))?;
-            let have: serde_json::Value = serde_json::from_str(&text)
+            let mut have: serde_json::Value = serde_json::from_str(&text)
                 .with_context(|| format!("{}: not JSON", path.display()))?;
-            if have != want {
-                bail!(
-                    "{} holds a reproduction at {} (field `scale`); this one is {}: use another --out",
-                    self.out.display(),
-                    have["scale"],
-                    want["scale"]
-                );
+            // Made before --encoders existed: those reproductions used the random encoders.
+            if have.get("encoders").is_none() {
+                have["encoders"] = serde_json::json!("random");
+            }
+            for field in ["scale", "encoders"] {
+                if have[field] != want[field] {
+                    bail!(
+                        "{} holds a reproduction with {} (field `{field}`); this one is {}: use another --out",
+                        self.out.display(),
+                        have[field],
+                        want[field]
+                    );
+                }
             }
             return Ok(());
         }
@@ -317,7 +369,8 @@ impl Experiment {
             seed,
             word_embeddings: None,
             start_checkpoint: (phase == Phase::Dagger).then(|| self.best(arm, Phase::Tf, seed)),
-            backbones: None,
+            backbones: (self.pretrained && phase == Phase::Tf)
+                .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
         };
         let report = super::train::run_protocol(&opts)?;
         if report.best_epoch.is_none() {
@@ -388,7 +441,11 @@ impl Experiment {
     /// The tables and comparisons, written as Markdown, CSV and JSON.
     fn report(&self) -> Result<sasra_experiments::Report> {
         let mut results = Results {
-            scale: self.cfg.scale.name().to_owned(),
+            scale: format!(
+                "{} scale, {} encoders",
+                self.cfg.scale.name(),
+                self.encoders_name()
+            ),
             seeds: self.seeds.clone(),
             evals: BTreeMap::new(),
         };
