@@ -76,6 +76,13 @@ pub enum EvalError {
         line: usize,
         problem: String,
     },
+    /// A line of an `episodes.jsonl` that is not an evaluated episode.
+    #[error("{}: line {line}: not an evaluated episode: {problem}", path.display())]
+    EpisodeLine {
+        path: PathBuf,
+        line: usize,
+        problem: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

@@ -26,8 +26,8 @@ pub use batched::evaluate_batched;
 pub use error::EvalError;
 pub use evaluate::{evaluate, load_worlds, record_metrics, EvalOptions};
 pub use output::{
-    heading_rad, predictions, EpisodeLine, PredictionStep, EPISODES_FILE, PREDICTIONS_FILE,
-    STATS_FILE,
+    heading_rad, predictions, read_episodes, EpisodeLine, PredictionStep, EPISODES_FILE,
+    PREDICTIONS_FILE, STATS_FILE,
 };
 pub use resume::{Fingerprint, CONFIG_FILE, PARTIAL_FILE};
 pub use spec::episode_spec;

@@ -35,6 +35,25 @@ pub struct EpisodeLine {
     pub actions: Vec<u8>,
 }
 
+/// The evaluated episodes of a finished evaluation's `episodes.jsonl`, in file order.
+///
+/// # Errors
+/// [`EvalError::Io`] when it cannot be read, [`EvalError::EpisodeLine`] naming the first line
+/// that is not an episode.
+pub fn read_episodes(path: &std::path::Path) -> Result<Vec<EpisodeLine>, crate::EvalError> {
+    let text = std::fs::read_to_string(path).map_err(crate::EvalError::io(path))?;
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|e| crate::EvalError::EpisodeLine {
+                path: path.to_path_buf(),
+                line: i + 1,
+                problem: e.to_string(),
+            })
+        })
+        .collect()
+}
+
 impl EpisodeLine {
     pub fn new(episode_id: u64, m: &EpisodeMetrics, record: &EpisodeRecord) -> EpisodeLine {
         EpisodeLine {

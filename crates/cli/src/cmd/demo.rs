@@ -207,13 +207,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
     let env = learned.env_config().clone();
     let opts = super::eval::options(learned.clone(), env, split, scenes, &eval_dir, a.seed);
     let stats = super::eval::run_batched(&opts, learned, super::eval::DEFAULT_BATCH)?;
-    let lines = std::fs::read_to_string(eval_dir.join(sasra_eval::EPISODES_FILE))
-        .context("the evaluation's episodes.jsonl")?;
-    let episodes: Vec<sasra_eval::EpisodeLine> = lines
-        .lines()
-        .map(serde_json::from_str)
-        .collect::<Result<_, _>>()
-        .context("the evaluation's episodes.jsonl")?;
+    let episodes = sasra_eval::read_episodes(&eval_dir.join(sasra_eval::EPISODES_FILE))?;
     let first_success = episodes
         .iter()
         .filter(|e| e.success == 1.0)

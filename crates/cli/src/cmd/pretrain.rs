@@ -5,7 +5,6 @@ use anyhow::Result;
 use sasra_env::EnvConfig;
 use sasra_model::{ModelConfig, ModelKind};
 use sasra_pretrain::{pretrain, PretrainOptions, Progress, Stage};
-use std::sync::Mutex;
 
 pub fn run(a: &PretrainArgs) -> Result<()> {
     let preset = super::train::model_preset(a.preset);
@@ -59,52 +58,26 @@ pub fn run(a: &PretrainArgs) -> Result<()> {
 
 /// Runs (or resumes) a pretraining run with progress on stderr.
 pub(crate) fn run_pretrain(opts: &PretrainOptions) -> Result<sasra_pretrain::Report> {
-    // Test hook: `SASRA_TEST_ABORT_AT=pretrain1:2` aborts the process (as kill -9 would) when
-    // epoch 1 reports its second batch.
-    let abort_at: Option<(usize, usize)> =
-        std::env::var("SASRA_TEST_ABORT_AT").ok().and_then(|v| {
-            let (stage, n) = v.split_once(':')?;
-            Some((
-                stage.strip_prefix("pretrain")?.parse().ok()?,
-                n.parse().ok()?,
-            ))
-        });
-    let current: Mutex<Option<(Stage, super::progress::Progress)>> = Mutex::new(None);
+    // Test hook: `SASRA_TEST_ABORT_AT=pretrain1:2` aborts when epoch 1 reports its second
+    // batch.
+    let abort_at = super::progress::abort_hook();
+    let bars = super::progress::StageBars::new();
     let report = pretrain(opts, &|p: Progress| {
-        if let (Some((epoch, n)), Stage::Epoch(e)) = (abort_at, p.stage) {
-            if e == epoch && p.done == n {
-                eprintln!("SASRA_TEST_ABORT_AT=pretrain{epoch}:{n}: aborting");
-                std::process::abort();
-            }
+        if let Stage::Epoch(e) = p.stage {
+            super::progress::abort_if(&abort_at, &format!("pretrain{e}"), p.done);
         }
-        let mut cur = current.lock().unwrap_or_else(|e| e.into_inner());
-        if cur.as_ref().map(|(s, _)| *s) != Some(p.stage) {
-            if let Some((_, old)) = cur.take() {
-                old.finish();
-            }
-            let unit = if matches!(p.stage, Stage::Epoch(_)) {
-                "batches"
-            } else {
-                "frames"
-            };
-            *cur = Some((p.stage, super::progress::Progress::new(unit)));
-        }
-        if let Some((_, bar)) = cur.as_ref() {
-            let name = match p.stage {
-                Stage::RenderTrain => "render train frames".to_owned(),
-                Stage::RenderVal => "render val_unseen frames".to_owned(),
-                Stage::Epoch(e) => format!("epoch {e}"),
-                Stage::Evaluate => "evaluate".to_owned(),
-            };
-            bar.message(match p.loss {
-                Some(l) => format!("{name}, loss {l:.4}"),
-                None => name,
-            });
-            bar.update(p.done, p.total);
-        }
+        let (unit, name) = match p.stage {
+            Stage::RenderTrain => ("frames", "render train frames".to_owned()),
+            Stage::RenderVal => ("frames", "render val_unseen frames".to_owned()),
+            Stage::Epoch(e) => ("batches", format!("epoch {e}")),
+            Stage::Evaluate => ("frames", "evaluate".to_owned()),
+        };
+        let note = match p.loss {
+            Some(l) => format!("{name}, loss {l:.4}"),
+            None => name,
+        };
+        bars.show(p.stage, unit, note, p.done, p.total);
     })?;
-    if let Some((_, bar)) = current.lock().unwrap_or_else(|e| e.into_inner()).take() {
-        bar.finish();
-    }
+    bars.finish();
     Ok(report)
 }

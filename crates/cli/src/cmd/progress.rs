@@ -109,3 +109,63 @@ fn line(what: &str, p: &Plain) -> String {
         p.done, p.total
     )
 }
+
+/// One [`Progress`] per stage of a job of several stages (collect, epochs, validations): a
+/// report from a new stage finishes the last stage's bar and starts the next.
+pub struct StageBars<S> {
+    current: Mutex<Option<(S, Progress)>>,
+}
+
+impl<S: PartialEq + Copy> StageBars<S> {
+    pub fn new() -> StageBars<S> {
+        StageBars {
+            current: Mutex::new(None),
+        }
+    }
+
+    /// `done` of `total` `unit`s of `stage`, with a note beside the bar (a loss, say).
+    pub fn show(&self, stage: S, unit: &str, note: String, done: usize, total: usize) {
+        let mut current = self.current.lock().unwrap_or_else(|e| e.into_inner());
+        if current.as_ref().map(|(s, _)| *s) != Some(stage) {
+            if let Some((_, old)) = current.take() {
+                old.finish();
+            }
+            *current = Some((stage, Progress::new(unit)));
+        }
+        if let Some((_, bar)) = current.as_ref() {
+            bar.message(note);
+            bar.update(done, total);
+        }
+    }
+
+    /// Finishes the last stage's bar.
+    pub fn finish(&self) {
+        if let Some((_, bar)) = self
+            .current
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+        {
+            bar.finish();
+        }
+    }
+}
+
+/// The test hook `SASRA_TEST_ABORT_AT=<stage key>:<n>` (`train1:3`, `pretrain1:2`): the
+/// stage and count at which [`abort_if`] aborts the process.
+pub fn abort_hook() -> Option<(String, usize)> {
+    let v = std::env::var("SASRA_TEST_ABORT_AT").ok()?;
+    let (stage, n) = v.split_once(':')?;
+    Some((stage.to_owned(), n.parse().ok()?))
+}
+
+/// Aborts the process (as kill -9 would, with no clean-up) when the hook names `key` and
+/// `done` has reached its count.
+pub fn abort_if(hook: &Option<(String, usize)>, key: &str, done: usize) {
+    if let Some((stage, n)) = hook {
+        if stage == key && done == *n {
+            eprintln!("SASRA_TEST_ABORT_AT={stage}:{n}: aborting");
+            std::process::abort();
+        }
+    }
+}

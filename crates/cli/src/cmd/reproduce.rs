@@ -427,15 +427,7 @@ impl Experiment {
 
     fn episodes(&self, agent: Agent, seed: u64, split: &str) -> Result<Vec<EpisodeLine>> {
         let file = self.eval_dir(agent, seed, split).join(EPISODES_FILE);
-        let text = std::fs::read_to_string(&file)
-            .with_context(|| format!("cannot read {}", file.display()))?;
-        text.lines()
-            .enumerate()
-            .map(|(i, l)| {
-                serde_json::from_str(l)
-                    .with_context(|| format!("{}:{}: not an episode line", file.display(), i + 1))
-            })
-            .collect()
+        Ok(sasra_eval::read_episodes(&file)?)
     }
 
     /// The tables and comparisons, written as Markdown, CSV and JSON.

@@ -8,7 +8,6 @@ use sasra_env::EnvConfig;
 use sasra_map::MapConfig;
 use sasra_model::{Ablation, ModelConfig, ModelKind, Preset, TrainerConfig};
 use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
-use std::sync::Mutex;
 
 pub fn run(a: &TrainArgs) -> Result<()> {
     let model = model_config(&a.model, a.ablation.as_deref(), a.preset)?;
@@ -88,11 +87,11 @@ pub(crate) fn run_protocol(opts: &RunOptions) -> Result<sasra_protocol::RunRepor
     Ok(report)
 }
 
-/// Progress on stderr, one [`super::progress::Progress`] per stage: a bar on a terminal,
-/// otherwise a plain line every 10 s and at the end of each stage (so a job under nohup or a
-/// scheduler shows where it is).
+/// Progress on stderr, one bar per stage ([`super::progress::StageBars`]): a bar on a
+/// terminal, otherwise a plain line every 10 s and at the end of each stage (so a job under
+/// nohup or a scheduler shows where it is).
 struct Reporter {
-    inner: Mutex<Option<(Stage, super::progress::Progress)>>,
+    bars: super::progress::StageBars<Stage>,
     abort_at: Option<(String, usize)>,
 }
 
@@ -117,51 +116,30 @@ fn stage_key(s: Stage) -> String {
 
 impl Reporter {
     fn new() -> Reporter {
-        // Test hook: `SASRA_TEST_ABORT_AT=train1:3` aborts the process (as kill -9 would, with
-        // no cleanup) when epoch 1 reports its third iteration.
-        let abort_at = std::env::var("SASRA_TEST_ABORT_AT").ok().and_then(|v| {
-            let (stage, n) = v.split_once(':')?;
-            Some((stage.to_owned(), n.parse().ok()?))
-        });
+        // Test hook: `SASRA_TEST_ABORT_AT=train1:3` aborts when epoch 1 reports its third
+        // iteration.
         Reporter {
-            inner: Mutex::new(None),
-            abort_at,
+            bars: super::progress::StageBars::new(),
+            abort_at: super::progress::abort_hook(),
         }
     }
 
     fn show(&self, p: sasra_protocol::Progress) {
-        if let Some((stage, n)) = &self.abort_at {
-            if *stage == stage_key(p.stage) && p.done == *n {
-                eprintln!("SASRA_TEST_ABORT_AT={stage}:{n}: aborting");
-                std::process::abort();
-            }
-        }
-        let mut current = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        if current.as_ref().map(|(stage, _)| *stage) != Some(p.stage) {
-            if let Some((_, old)) = current.take() {
-                old.finish();
-            }
-            let unit = match p.stage {
-                Stage::Train { .. } => "iterations",
-                _ => "episodes",
-            };
-            *current = Some((p.stage, super::progress::Progress::new(unit)));
-        }
-        if let Some((_, progress)) = current.as_ref() {
-            let name = stage_name(p.stage);
-            progress.message(match p.loss {
-                Some(loss) => format!("{name}, loss {loss:.4}"),
-                None => name,
-            });
-            progress.update(p.done, p.total);
-        }
+        super::progress::abort_if(&self.abort_at, &stage_key(p.stage), p.done);
+        let unit = match p.stage {
+            Stage::Train { .. } => "iterations",
+            _ => "episodes",
+        };
+        let name = stage_name(p.stage);
+        let note = match p.loss {
+            Some(loss) => format!("{name}, loss {loss:.4}"),
+            None => name,
+        };
+        self.bars.show(p.stage, unit, note, p.done, p.total);
     }
 
     fn finish(&self) {
-        let mut current = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, progress)) = current.take() {
-            progress.finish();
-        }
+        self.bars.finish();
     }
 }
 
