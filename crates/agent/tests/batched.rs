@@ -109,11 +109,11 @@ fn steps_taken(out: &Path) -> Vec<u64> {
 
 fn assert_sane(stats: &Aggregate) {
     assert_eq!(stats.num_episodes, EPISODES, "{stats:?}");
-    assert!((0.0..=1.0).contains(&stats.success), "{stats:?}");
-    assert!((0.0..=1.0).contains(&stats.spl), "{stats:?}");
-    assert!((0.0..=1.0).contains(&stats.ndtw), "{stats:?}");
-    assert!(stats.distance_to_goal.is_finite() && stats.distance_to_goal >= 0.0);
-    assert!(stats.steps_taken >= 1.0 && stats.steps_taken <= MAX_STEPS as f64);
+    assert!((0.0..=1.0).contains(&stats.mean.success), "{stats:?}");
+    assert!((0.0..=1.0).contains(&stats.mean.spl), "{stats:?}");
+    assert!((0.0..=1.0).contains(&stats.mean.ndtw), "{stats:?}");
+    assert!(stats.mean.distance_to_goal.is_finite() && stats.mean.distance_to_goal >= 0.0);
+    assert!(stats.mean.steps_taken >= 1.0 && stats.mean.steps_taken <= MAX_STEPS as f64);
 }
 
 #[test]

@@ -68,7 +68,7 @@ fn sasra_trained_on_two_episodes_reaches_their_goals_and_an_untrained_one_does_n
         .unwrap();
     let before = eval(&ckpt, &split, &scenes, &dir.path().join("eval-untrained"));
     assert_eq!(before.num_episodes, 2);
-    assert_eq!(before.success, 0.0, "untrained: {before:?}");
+    assert_eq!(before.mean.success, 0.0, "untrained: {before:?}");
 
     let opts = TrainOptions {
         split_file: split.clone(),
@@ -101,5 +101,5 @@ fn sasra_trained_on_two_episodes_reaches_their_goals_and_an_untrained_one_does_n
         &scenes,
         &dir.path().join("eval-trained"),
     );
-    assert_eq!(after.success, 1.0, "trained: {after:?}");
+    assert_eq!(after.mean.success, 1.0, "trained: {after:?}");
 }

@@ -113,6 +113,25 @@ pub struct ReproduceArgs {
     pub encoders: EncodersArg,
 }
 
+/// Which axis of a mesh file points up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum UpArg {
+    /// +y up (Habitat's frame, glTF's convention, and every file sasra writes).
+    #[default]
+    Y,
+    /// +z up (raw Matterport meshes): turned into the y-up frame on reading.
+    Z,
+}
+
+impl UpArg {
+    pub fn axis(self) -> sasra_scene::UpAxis {
+        match self {
+            UpArg::Y => sasra_scene::UpAxis::Y,
+            UpArg::Z => sasra_scene::UpAxis::Z,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum EncodersArg {
     Pretrained,
@@ -213,6 +232,11 @@ pub struct TrainArgs {
     /// A SASRA ablation: no-sm (no semantic map) or no-had (a plain recurrent decoder).
     #[arg(long)]
     pub ablation: Option<String>,
+    /// The map tokens' positional encoding (models with a map): gaussian (the paper's, a
+    /// function of distance from the agent only) or directional (beyond the paper: the
+    /// Gaussian plus a learned 2D encoding, so the map branch tells left from right).
+    #[arg(long, default_value = "gaussian")]
+    pub map_position: String,
     /// Model sizes: tiny (tests), quick (CPU, hidden 128) or paper (hidden 512).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,
@@ -230,6 +254,11 @@ pub struct TrainArgs {
     /// Whole episodes per training step (VLN-CE: 5).
     #[arg(long, default_value_t = 5)]
     pub batch_size: usize,
+    /// Parts each training step's batch is cut into, one thread each (default: one per core;
+    /// a resumed run keeps the count it recorded). Results are the same bytes for a given
+    /// count on any machine; another count gives the same step up to float rounding.
+    #[arg(long)]
+    pub shards: Option<usize>,
 
     /// The protocol: a benchmark directory with train/, val_seen/ and scenes/.
     #[arg(long, conflicts_with_all = ["split", "iterations"])]
@@ -480,6 +509,9 @@ pub enum SceneCommand {
         /// The output file; its extension picks the format.
         #[arg(long)]
         out: PathBuf,
+        /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
+        #[arg(long, value_enum, default_value_t = UpArg::Y)]
+        up: UpArg,
     },
 }
 
@@ -505,6 +537,9 @@ pub struct RenderArgs {
     /// Render even if the position is not on the navigable space.
     #[arg(long)]
     pub anywhere: bool,
+    /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
+    #[arg(long, value_enum, default_value_t = UpArg::Y)]
+    pub up: UpArg,
 }
 
 #[derive(Debug, Args)]
@@ -517,6 +552,9 @@ pub struct MapArgs {
     /// Pixels per metre.
     #[arg(long, default_value_t = 40)]
     pub scale: u32,
+    /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
+    #[arg(long, value_enum, default_value_t = UpArg::Y)]
+    pub up: UpArg,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -541,6 +579,9 @@ pub struct BenchArgs {
     pub target: BenchTarget,
     /// A house directory, house.json, or a mesh file (render, nav, expert, map).
     pub scene: Option<PathBuf>,
+    /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
+    #[arg(long, value_enum, default_value_t = UpArg::Y)]
+    pub up: UpArg,
     /// Model sizes (train only).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,
@@ -556,6 +597,11 @@ pub struct BenchArgs {
     /// Render depth alone (render only).
     #[arg(long)]
     pub depth_only: bool,
+    /// Parts the training step's batch is cut into, one thread each (train only; default: one
+    /// per core). Pin cores with `taskset` to measure scaling: the shards' threads are not
+    /// --threads' pool.
+    #[arg(long)]
+    pub shards: Option<usize>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

@@ -214,6 +214,25 @@ fn learned_agent_errors_are_clear() {
         err.contains("`ablation`") && err.contains("sasra only, not cma"),
         "{err}"
     );
+    let err = sasra_fails(&[
+        "train",
+        "--model",
+        "cma",
+        "--map-position",
+        "directional",
+        "--split",
+        &d("none"),
+        "--scenes",
+        &d("none"),
+        "--out",
+        &d("bad"),
+        "--iterations",
+        "1",
+    ]);
+    assert!(
+        err.contains("`map_position`") && err.contains("needs a model that reads the map"),
+        "{err}"
+    );
     let err = sasra_fails(&["bench", "train", "--preset", "tiny", "somewhere"]);
     assert!(err.contains("no scene"), "{err}");
     let err = sasra_fails(&["bench", "map"]);

@@ -32,6 +32,31 @@ fn scene_gen_is_deterministic_and_exports_every_format() {
         sasra(&["map", out.to_str().unwrap(), "--out", map.to_str().unwrap()]);
         assert!(map.exists());
     }
+
+    // The same house written z up, as raw Matterport meshes are: read with --up z it is the
+    // same scene; a generated house given an up axis is refused.
+    let glb = dir.join("house.glb");
+    let mut mesh = sasra_scene::io::import(&glb).unwrap();
+    for t in &mut mesh.triangles {
+        t.v = t.v.map(|p| glam::Vec3::new(p.x, -p.z, p.y));
+    }
+    let z_up = dir.join("house_z_up.ply");
+    sasra_scene::io::export(&mesh, &z_up).unwrap();
+    let (map_y, map_z) = (dir.join("map_y.png"), dir.join("map_z.png"));
+    sasra(&[
+        "map",
+        glb.to_str().unwrap(),
+        "--out",
+        map_y.to_str().unwrap(),
+    ]);
+    let z = z_up.to_str().unwrap();
+    sasra(&["map", z, "--up", "z", "--out", map_z.to_str().unwrap()]);
+    assert_eq!(
+        std::fs::read(&map_y).unwrap(),
+        std::fs::read(&map_z).unwrap()
+    );
+    let err = sasra_fails(&["map", a.to_str().unwrap(), "--up", "z", "--out", z]);
+    assert!(err.contains("up axis applies to mesh files only"), "{err}");
 }
 
 #[test]

@@ -203,6 +203,12 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
         "{err}"
     );
     assert!(err.contains("0.75") && err.contains("0.5"), "{err}");
+    // The shard count is recorded: without --shards a resumed run keeps it, another is refused.
+    let shards = json(&run.join("run.json"))["shards"].as_u64().unwrap();
+    let other_count = (shards + 1).to_string();
+    let changed = protocol_args(&d("bench"), &d("a"), &["--shards", &other_count]);
+    let err = sasra_fails(&refs(&changed));
+    assert!(err.contains("shards") && err.contains("--shards"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

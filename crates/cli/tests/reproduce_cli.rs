@@ -67,8 +67,14 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
             "table 1 lacks {row}:\n{t1}"
         );
     }
-    assert_eq!(t1.matches("| ours |").count(), 12, "{t1}");
-    assert_eq!(t1.matches("| paper |").count(), 12, "{t1}");
+    // Twelve rows of the paper's, and the direction-aware control, which it does not have.
+    assert_eq!(t1.matches("| ours |").count(), 13, "{t1}");
+    assert_eq!(t1.matches("| paper |").count(), 13, "{t1}");
+    assert!(
+        t1.contains("| SASRA, direction-aware map | ✓ |  | ours |")
+            && t1.contains("| paper | not in the paper |"),
+        "{t1}"
+    );
     assert!(
         t1.contains("| 0.36 | 0.34 | 0.53 | 8.89 | 7.17 |"),
         "SASRA's DAgger row of the paper"
@@ -103,6 +109,17 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
             .any(|c| c["b"].as_str().unwrap().contains("shuffled")),
         "the shuffled-instruction control is reported"
     );
+    assert_eq!(
+        controls
+            .iter()
+            .filter(|c| c["a"] == "sasra-dir/tf" && c["b"] == "sasra/tf")
+            .count(),
+        4,
+        "the direction-aware map against the Gaussian, SR and SPL on both splits"
+    );
+    let dir_run: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("runs/sasra-dir/seed_0/tf"), "run.json")).unwrap();
+    assert_eq!(dir_run["model"]["map_position"], "directional");
     // Every agent ran the 3 episodes of each evaluation split.
     for row in report["report"]["table1"].as_array().unwrap() {
         assert_eq!(row["val_seen"]["episodes"], 3, "{row}");

@@ -254,7 +254,7 @@ pub(crate) fn finish(
         .into_values()
         .map(|f| (f.episode, f.predictions))
         .collect();
-    let metrics: Vec<_> = ordered.iter().map(|(line, _)| line.metrics()).collect();
+    let metrics: Vec<_> = ordered.iter().map(|(line, _)| line.metrics).collect();
     let stats = aggregate(&metrics).map_err(|_| EvalError::NoEpisodes {
         path: opts.split_file.clone(),
     })?;

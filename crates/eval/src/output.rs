@@ -18,20 +18,15 @@ pub const EPISODES_FILE: &str = "episodes.jsonl";
 /// The leaderboard's `{episode_id: [{position, heading, stop}, ...]}`.
 pub const PREDICTIONS_FILE: &str = "predictions.json";
 
-/// One episode's results: its id, every VLN-CE metric, and the actions it took (Habitat's
-/// indices, STOP = 0 ... TURN_RIGHT = 3).
+/// One episode's results: its id, every VLN-CE metric (one JSON key each, as
+/// [`EpisodeMetrics`] declares them), and the actions it took (Habitat's indices, STOP = 0 ...
+/// TURN_RIGHT = 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EpisodeLine {
     pub episode_id: u64,
-    pub distance_to_goal: f64,
-    pub success: f64,
-    pub spl: f64,
-    pub ndtw: f64,
-    pub sdtw: f64,
-    pub path_length: f64,
-    pub oracle_success: f64,
-    pub steps_taken: f64,
+    #[serde(flatten)]
+    pub metrics: EpisodeMetrics,
     pub actions: Vec<u8>,
 }
 
@@ -58,28 +53,8 @@ impl EpisodeLine {
     pub fn new(episode_id: u64, m: &EpisodeMetrics, record: &EpisodeRecord) -> EpisodeLine {
         EpisodeLine {
             episode_id,
-            distance_to_goal: m.distance_to_goal,
-            success: m.success,
-            spl: m.spl,
-            ndtw: m.ndtw,
-            sdtw: m.sdtw,
-            path_length: m.path_length,
-            oracle_success: m.oracle_success,
-            steps_taken: m.steps_taken,
+            metrics: *m,
             actions: record.actions.iter().map(|a| a.index() as u8).collect(),
-        }
-    }
-
-    pub fn metrics(&self) -> EpisodeMetrics {
-        EpisodeMetrics {
-            distance_to_goal: self.distance_to_goal,
-            success: self.success,
-            spl: self.spl,
-            ndtw: self.ndtw,
-            sdtw: self.sdtw,
-            path_length: self.path_length,
-            oracle_success: self.oracle_success,
-            steps_taken: self.steps_taken,
         }
     }
 }
@@ -191,6 +166,44 @@ mod tests {
     use super::*;
     use glam::{Quat, Vec3};
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// An episode line and the stats hold every metric under its key, in the metrics' declared
+    /// order, read back what they wrote, and refuse a line with a key too many or too few.
+    #[test]
+    fn lines_and_stats_carry_the_one_list_of_metrics() {
+        let metrics = EpisodeMetrics::from_values(std::array::from_fn(|i| i as f64 + 0.5));
+        let line = EpisodeLine {
+            episode_id: 7,
+            metrics,
+            actions: vec![1, 0],
+        };
+        let json = serde_json::to_string(&line).unwrap();
+        let mut keys = vec!["episode_id"];
+        keys.extend(EpisodeMetrics::KEYS);
+        keys.push("actions");
+        let mut at = 0;
+        for k in &keys {
+            let found = json[at..]
+                .find(&format!("\"{k}\":"))
+                .unwrap_or_else(|| panic!("{k} in {json}"));
+            at += found;
+        }
+        assert_eq!(serde_json::from_str::<EpisodeLine>(&json).unwrap(), line);
+        let extra = json.replacen('{', "{\"bogus\":1,", 1);
+        let err = serde_json::from_str::<EpisodeLine>(&extra).unwrap_err();
+        assert!(err.to_string().contains("bogus"), "{err}");
+        let missing = json.replacen("\"spl\":2.5,", "", 1);
+        assert!(serde_json::from_str::<EpisodeLine>(&missing).is_err());
+
+        let stats = sasra_metrics::aggregate(&[metrics]).unwrap();
+        let text = String::from_utf8(pretty_json(&stats, b"    ")).unwrap();
+        assert!(
+            text.starts_with("{\n    \"distance_to_goal\": 0.5,\n"),
+            "{text}"
+        );
+        assert!(text.ends_with("    \"num_episodes\": 1\n}\n"), "{text}");
+        assert_eq!(serde_json::from_str::<Aggregate>(&text).unwrap(), stats);
+    }
 
     #[test]
     fn heading_is_habitats_yaw_left_positive() {

@@ -25,13 +25,13 @@ fn oracle_succeeds_and_baselines_mostly_fail() {
         eprintln!("{name} ({n} episodes, seed {SEED}): {s:?}");
     }
     assert_eq!(oracle.num_episodes, n);
-    assert_eq!(oracle.success, 1.0);
-    assert!(oracle.spl > 0.9, "{oracle:?}");
-    assert!(oracle.ndtw > 0.8, "{oracle:?}");
-    assert!(oracle.distance_to_goal < 0.5, "{oracle:?}");
-    assert!(random.success <= 0.25, "{random:?}");
-    assert!(forward.success <= 0.5, "{forward:?}");
-    assert!(random.ndtw < oracle.ndtw && forward.ndtw < oracle.ndtw);
+    assert_eq!(oracle.mean.success, 1.0);
+    assert!(oracle.mean.spl > 0.9, "{oracle:?}");
+    assert!(oracle.mean.ndtw > 0.8, "{oracle:?}");
+    assert!(oracle.mean.distance_to_goal < 0.5, "{oracle:?}");
+    assert!(random.mean.success <= 0.25, "{random:?}");
+    assert!(forward.mean.success <= 0.5, "{forward:?}");
+    assert!(random.mean.ndtw < oracle.mean.ndtw && forward.mean.ndtw < oracle.mean.ndtw);
 }
 
 #[test]
@@ -100,7 +100,7 @@ fn files_have_vlnce_keys_and_one_entry_per_episode() {
         assert!(steps[0]["heading"].is_f64());
     }
     assert!(
-        stats.steps_taken >= 38.0,
+        stats.mean.steps_taken >= 38.0,
         "37 forwards and a STOP at least: {stats:?}"
     );
 }

@@ -1,6 +1,6 @@
 //! The agents of the paper's Tables 1 and 2, and the paper's own figures for each.
 
-use sasra_model::{Ablation, ModelKind};
+use sasra_model::{Ablation, MapPosition, ModelKind};
 use sasra_protocol::Regime;
 use serde::Serialize;
 
@@ -15,19 +15,24 @@ pub struct Arm {
     pub kind: ModelKind,
     #[serde(skip)]
     pub ablation: Option<Ablation>,
+    /// The map tokens' positional encoding (the paper's Gaussian, but for the control beyond
+    /// the paper).
+    #[serde(skip)]
+    pub map_position: MapPosition,
     /// Trained by DAgger too (Table 1's models); the ablations of Table 2 are teacher forcing
     /// only.
     pub dagger: bool,
 }
 
 /// Every learned model, in the order `reproduce` trains them (the paper's own model first, so
-/// that its figures come first).
-pub const ARMS: [Arm; 7] = [
+/// that its figures come first; the control beyond the paper last).
+pub const ARMS: [Arm; 8] = [
     Arm {
         key: "sasra",
         label: "SASRA",
         kind: ModelKind::Sasra,
         ablation: None,
+        map_position: MapPosition::Gaussian,
         dagger: true,
     },
     Arm {
@@ -35,6 +40,7 @@ pub const ARMS: [Arm; 7] = [
         label: "Seq2Seq",
         kind: ModelKind::Seq2Seq,
         ablation: None,
+        map_position: MapPosition::Gaussian,
         dagger: true,
     },
     Arm {
@@ -42,6 +48,7 @@ pub const ARMS: [Arm; 7] = [
         label: "CMA",
         kind: ModelKind::Cma,
         ablation: None,
+        map_position: MapPosition::Gaussian,
         dagger: true,
     },
     Arm {
@@ -49,6 +56,7 @@ pub const ARMS: [Arm; 7] = [
         label: "SASRA without SM",
         kind: ModelKind::Sasra,
         ablation: Some(Ablation::NoSm),
+        map_position: MapPosition::Gaussian,
         dagger: false,
     },
     Arm {
@@ -56,6 +64,7 @@ pub const ARMS: [Arm; 7] = [
         label: "SASRA without HAD",
         kind: ModelKind::Sasra,
         ablation: Some(Ablation::NoHad),
+        map_position: MapPosition::Gaussian,
         dagger: false,
     },
     Arm {
@@ -63,6 +72,7 @@ pub const ARMS: [Arm; 7] = [
         label: "Seq2Seq-SM",
         kind: ModelKind::Seq2SeqSm,
         ablation: None,
+        map_position: MapPosition::Gaussian,
         dagger: true,
     },
     Arm {
@@ -70,13 +80,41 @@ pub const ARMS: [Arm; 7] = [
         label: "CMA-SM",
         kind: ModelKind::CmaSm,
         ablation: None,
+        map_position: MapPosition::Gaussian,
         dagger: true,
+    },
+    Arm {
+        key: "sasra-dir",
+        label: "SASRA, direction-aware map",
+        kind: ModelKind::Sasra,
+        ablation: None,
+        map_position: MapPosition::Directional,
+        dagger: false,
     },
 ];
 
 /// The arm called `key`.
 pub fn arm(key: &str) -> Option<&'static Arm> {
     ARMS.iter().find(|a| a.key == key)
+}
+
+impl Arm {
+    /// Its model at `preset`.
+    pub fn model(
+        &self,
+        preset: sasra_model::Preset,
+    ) -> Result<sasra_model::ModelConfig, sasra_model::ModelError> {
+        Ok(sasra_model::ModelConfig {
+            map_position: self.map_position,
+            ..sasra_model::ModelConfig::preset(self.kind, self.ablation, preset)?
+        })
+    }
+
+    /// Not a model of the paper: a control of ours, reported beside Table 1 without the
+    /// paper's figures.
+    pub fn beyond_paper(&self) -> bool {
+        self.map_position != MapPosition::Gaussian
+    }
 }
 
 /// How a learned agent was trained: teacher forcing, or DAgger rounds started from teacher
@@ -201,12 +239,12 @@ impl Metric {
     /// Its value for one evaluated episode.
     pub fn of(self, e: &sasra_eval::EpisodeLine) -> f64 {
         match self {
-            Metric::Sr => e.success,
-            Metric::Spl => e.spl,
-            Metric::Ndtw => e.ndtw,
-            Metric::Tl => e.path_length,
-            Metric::Ne => e.distance_to_goal,
-            Metric::Os => e.oracle_success,
+            Metric::Sr => e.metrics.success,
+            Metric::Spl => e.metrics.spl,
+            Metric::Ndtw => e.metrics.ndtw,
+            Metric::Tl => e.metrics.path_length,
+            Metric::Ne => e.metrics.distance_to_goal,
+            Metric::Os => e.metrics.oracle_success,
         }
     }
 
@@ -318,14 +356,14 @@ mod tests {
         let all = agents();
         assert_eq!(
             all.len(),
-            2 + 5 * 2 + 2,
-            "blind, five models x two regimes, two ablations"
+            2 + 5 * 2 + 2 + 1,
+            "blind, five models x two regimes, two ablations, the direction-aware control"
         );
         for a in &all {
             if !matches!(
                 a,
                 Agent::Learned {
-                    arm: "sasra-no-sm" | "sasra-no-had",
+                    arm: "sasra-no-sm" | "sasra-no-had" | "sasra-dir",
                     ..
                 }
             ) {
@@ -341,10 +379,9 @@ mod tests {
         }
         for a in &ARMS {
             assert_eq!(arm(a.key), Some(a));
-            let cfg =
-                sasra_model::ModelConfig::preset(a.kind, a.ablation, sasra_model::Preset::Tiny)
-                    .unwrap();
+            let cfg = a.model(sasra_model::Preset::Tiny).unwrap();
             assert_eq!(cfg.kind, a.kind);
+            assert_eq!(cfg.map_position, a.map_position);
         }
     }
 }

@@ -196,9 +196,12 @@ impl Results {
         self.check()?;
         let mut table1 = Vec::new();
         for agent in agents() {
-            let Some((seen, unseen)) = paper_table1(agent) else {
+            let beyond = matches!(agent, Agent::Learned { arm, .. }
+                if crate::plan::arm(arm).is_some_and(|a| a.beyond_paper()));
+            let paper = paper_table1(agent);
+            if paper.is_none() && !beyond {
                 continue;
-            };
+            }
             table1.push(Row1 {
                 agent: agent.key(),
                 label: agent.label(),
@@ -208,8 +211,8 @@ impl Results {
                 },
                 val_seen: self.figures(agent, VAL_SEEN)?,
                 val_unseen: self.figures(agent, VAL_UNSEEN)?,
-                paper_val_seen: Some(seen),
-                paper_val_unseen: Some(unseen),
+                paper_val_seen: paper.map(|p| p.0),
+                paper_val_unseen: paper.map(|p| p.1),
             });
         }
         let mut table2 = Vec::new();
@@ -351,6 +354,31 @@ impl Results {
                 });
             }
         }
+        let dir = Agent::Learned {
+            arm: "sasra-dir",
+            phase: Phase::Tf,
+        };
+        if self.evals.contains_key(&(dir, VAL_SEEN)) {
+            let gaussian = Agent::Learned {
+                arm: "sasra",
+                phase: Phase::Tf,
+            };
+            for split in [VAL_SEEN, VAL_UNSEEN] {
+                for metric in [Metric::Sr, Metric::Spl] {
+                    out.push(self.compare(
+                        &format!(
+                            "a direction-aware map encoding helps SASRA in {} (teacher forcing)",
+                            metric.name()
+                        ),
+                        dir,
+                        gaussian,
+                        split,
+                        metric,
+                        None,
+                    )?);
+                }
+            }
+        }
         for split in [VAL_SEEN, VAL_UNSEEN] {
             out.push(self.compare(
                 "SASRA (DAgger) beats the blind Forward-Only agent in SR",
@@ -427,8 +455,9 @@ impl Report {
             }
             s += "\n| | | | paper | ";
             for p in [r.paper_val_seen, r.paper_val_unseen] {
-                for v in p.unwrap_or([f64::NAN; 5]) {
-                    s += &format!("{v:.2} | ");
+                match p {
+                    Some(p) => p.iter().for_each(|v| s += &format!("{v:.2} | ")),
+                    None => s += &"not in the paper | ".repeat(5),
                 }
             }
             s += "\n";
@@ -557,14 +586,16 @@ mod tests {
     fn line(id: u64, success: f64, spl: f64) -> EpisodeLine {
         EpisodeLine {
             episode_id: id,
-            distance_to_goal: 5.0 - 3.0 * success,
-            success,
-            spl,
-            ndtw: 0.3,
-            sdtw: 0.0,
-            path_length: 4.0,
-            oracle_success: success,
-            steps_taken: 40.0,
+            metrics: sasra_metrics::EpisodeMetrics {
+                distance_to_goal: 5.0 - 3.0 * success,
+                success,
+                spl,
+                ndtw: 0.3,
+                sdtw: 0.0,
+                path_length: 4.0,
+                oracle_success: success,
+                steps_taken: 40.0,
+            },
             actions: vec![1, 0],
         }
     }
@@ -601,8 +632,13 @@ mod tests {
     #[test]
     fn the_tables_hold_every_row_and_the_claims_follow_the_episodes() {
         let rep = results().report().unwrap();
-        assert_eq!(rep.table1.len(), 12);
+        assert_eq!(rep.table1.len(), 13);
         assert_eq!(rep.table2.len(), 4);
+        let dir = rep.table1.last().unwrap();
+        assert_eq!(dir.agent, "sasra-dir/tf");
+        assert_eq!(dir.paper_val_seen, None);
+        let dir_controls = rep.controls.iter().filter(|c| c.a == "sasra-dir/tf");
+        assert_eq!(dir_controls.filter(|c| c.b == "sasra/tf").count(), 4);
         let sasra = rep
             .table1
             .iter()
@@ -634,7 +670,12 @@ mod tests {
         // NE is lower-is-better: SASRA's lower NE is a positive difference over Forward's.
         let md = rep.table1_md();
         assert!(md.contains("| SASRA |  | ✓ | ours | 0.500 ["), "{md}");
-        assert!(rep.tables_csv().lines().count() == 1 + 12 * 2 * 6 + 4 * 6);
+        assert!(
+            md.contains("| SASRA, direction-aware map | ✓ |  | ours |"),
+            "{md}"
+        );
+        assert!(md.contains("| paper | not in the paper |"), "{md}");
+        assert!(rep.tables_csv().lines().count() == 1 + 13 * 2 * 6 + 4 * 6);
         assert!(rep.comparisons_md().contains("**supports**"));
         assert!(rep.table2_md().contains("| 4 | ✓ | ✓ | ✓ | ours |"));
     }

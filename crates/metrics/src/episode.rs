@@ -65,27 +65,58 @@ impl Default for MetricsConfig {
     }
 }
 
-/// One episode's metrics under VLN-CE's keys. Booleans are `0.0`/`1.0` and `steps_taken` is a
-/// float, as VLN-CE's measures hold them, so per-episode and mean JSON read the same as VLN-CE's.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EpisodeMetrics {
+/// Declares [`EpisodeMetrics`] from the one list of metrics, with the conversions to and from
+/// an array in the same order, so that adding a metric is one line here (and its computation in
+/// [`episode_metrics`]): the mean of [`crate::aggregate`], the per-episode lines of evaluation
+/// and every JSON key follow.
+macro_rules! declare_metrics {
+    ($($(#[doc = $doc:literal])* $name:ident,)*) => {
+        /// One episode's metrics under VLN-CE's keys. Booleans are `0.0`/`1.0` and
+        /// `steps_taken` is a float, as VLN-CE's measures hold them, so per-episode and mean
+        /// JSON read the same as VLN-CE's.
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct EpisodeMetrics {
+            $($(#[doc = $doc])* pub $name: f64,)*
+        }
+
+        impl EpisodeMetrics {
+            /// How many metrics there are.
+            pub const COUNT: usize = [$(stringify!($name)),*].len();
+            /// Their JSON keys, in declaration order.
+            pub const KEYS: [&'static str; Self::COUNT] = [$(stringify!($name)),*];
+
+            /// Every metric, in declaration order.
+            pub fn values(&self) -> [f64; Self::COUNT] {
+                [$(self.$name),*]
+            }
+
+            /// The metrics from [`EpisodeMetrics::values`]' order.
+            pub fn from_values(values: [f64; Self::COUNT]) -> EpisodeMetrics {
+                let [$($name),*] = values;
+                EpisodeMetrics { $($name),* }
+            }
+        }
+    };
+}
+
+declare_metrics! {
     /// NE: the geodesic distance to the goal at the end, metres.
-    pub distance_to_goal: f64,
+    distance_to_goal,
     /// SR: 1 if the agent called STOP with `distance_to_goal < success_distance_m`.
-    pub success: f64,
+    success,
     /// SPL: `success * d0 / max(d0, path_length)`.
-    pub spl: f64,
+    spl,
     /// nDTW: `exp(-DTW(agent, gt) / (len(gt) * success_distance_m))`.
-    pub ndtw: f64,
+    ndtw,
     /// SDTW: `success * ndtw`.
-    pub sdtw: f64,
+    sdtw,
     /// TL: the sum of Euclidean steps between consecutive positions, metres.
-    pub path_length: f64,
+    path_length,
     /// OS: 1 if `distance_to_goal < success_distance_m` at any position, reset included.
-    pub oracle_success: f64,
+    oracle_success,
     /// Actions taken, STOP included.
-    pub steps_taken: f64,
+    steps_taken,
 }
 
 /// Computes VLN-CE's metrics for one episode.

@@ -225,9 +225,9 @@ fn aggregate_means_every_key_and_counts_episodes() {
     let a = metrics(&straight(8, 2.5, true), &[[0.0; 3]], 2.5);
     let b = metrics(&ends_at(3.0, true), &[[0.0; 3]], 3.25);
     let mean = aggregate(&[a, b]).unwrap();
-    assert_eq!(mean.success, 0.5);
-    assert_eq!(mean.steps_taken, 4.5);
-    assert_eq!(mean.path_length, (2.0 + 0.25) / 2.0);
+    assert_eq!(mean.mean.success, 0.5);
+    assert_eq!(mean.mean.steps_taken, 4.5);
+    assert_eq!(mean.mean.path_length, (2.0 + 0.25) / 2.0);
     assert_eq!(mean.num_episodes, 2);
     let json = serde_json::to_string(&mean).unwrap();
     assert!(json.starts_with("{\"distance_to_goal\":") && json.ends_with("\"num_episodes\":2}"));

@@ -34,6 +34,8 @@ pub struct BenchReport {
     pub steps: usize,
     /// Map tokens per step.
     pub map_tokens: usize,
+    /// Parts the training step's batch was cut into, one thread each.
+    pub shards: usize,
 }
 
 impl BenchReport {
@@ -70,19 +72,28 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// [`bench_train_kind`] for SASRA.
+/// [`bench_train_kind`] for SASRA, with the default [`crate::train::SHARDS`].
 pub fn bench_train(preset: Preset) -> Result<BenchReport, ModelError> {
-    bench_train_kind(ModelKind::Sasra, preset)
+    bench_train_kind(ModelKind::Sasra, preset, crate::train::SHARDS)
 }
 
 /// Benchmarks one model kind at a preset on the CPU (Flex) backend (after
-/// [`backend::tune_allocator`], as the `sasra` binary runs).
-pub fn bench_train_kind(kind: ModelKind, preset: Preset) -> Result<BenchReport, ModelError> {
+/// [`backend::tune_allocator`], as the `sasra` binary runs), its training step cut into
+/// `shards` parts.
+pub fn bench_train_kind(
+    kind: ModelKind,
+    preset: Preset,
+    shards: usize,
+) -> Result<BenchReport, ModelError> {
     backend::tune_allocator();
     let cfg = ModelConfig::preset(kind, None, preset)?;
     let cpu = backend::cpu();
     let backbones = Backbones::new(&cfg, &cpu, 1)?;
-    let mut trainer = Trainer::new(&cfg, TrainerConfig::default(), &backend::train_device(), 2)?;
+    let tcfg = TrainerConfig {
+        shards,
+        ..TrainerConfig::default()
+    };
+    let mut trainer = Trainer::new(&cfg, tcfg, &backend::train_device(), 2)?;
     let mut rng = SplitMix64::new(3);
     let frames = random_frames(&cfg, BENCH_EPISODES * BENCH_STEPS, &mut rng);
     let episodes_input: Vec<(Vec<u32>, Vec<u8>, Vec<u8>)> = (0..BENCH_EPISODES)
@@ -153,5 +164,6 @@ pub fn bench_train_kind(kind: ModelKind, preset: Preset) -> Result<BenchReport, 
         episodes: BENCH_EPISODES,
         steps: BENCH_STEPS,
         map_tokens: cfg.map_tokens(),
+        shards,
     })
 }

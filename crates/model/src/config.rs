@@ -147,6 +147,45 @@ impl Preset {
     }
 }
 
+/// How the map tokens are told apart by position (SLAM-T and the SM baselines' map block).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum MapPosition {
+    /// The paper's Gaussian positional encoding (eq. 2): a function of a token's distance from
+    /// the agent only. With self-attention and mean pooling after it, the map branch cannot
+    /// tell a map from its left-right mirror (a sofa on the left from one on the right).
+    #[default]
+    #[serde(rename = "gaussian")]
+    Gaussian,
+    /// Beyond the paper: the Gaussian plus a learned 2D encoding (a row and a column embedding
+    /// per token, as the RGBD branch has), so the map branch can tell left from right and
+    /// ahead from behind.
+    #[serde(rename = "directional")]
+    Directional,
+}
+
+impl MapPosition {
+    /// The name: "gaussian", "directional".
+    pub fn name(self) -> &'static str {
+        match self {
+            MapPosition::Gaussian => "gaussian",
+            MapPosition::Directional => "directional",
+        }
+    }
+
+    /// Parses [`MapPosition::name`].
+    pub fn from_name(name: &str) -> Result<Self, ModelError> {
+        match name {
+            "gaussian" => Ok(MapPosition::Gaussian),
+            "directional" => Ok(MapPosition::Directional),
+            _ => Err(ModelError::UnknownName {
+                what: "map position encoding",
+                name: name.to_string(),
+                expected: "gaussian, directional",
+            }),
+        }
+    }
+}
+
 /// The frozen visual backbones (SPEC section 7, "Backbones").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum BackboneKind {
@@ -205,6 +244,8 @@ pub struct ModelConfig {
     /// Output scale `b` of the Gaussian positional encoding; `None` picks `b` so that the
     /// Gaussian is 1 at the agent (`b^2 = sqrt(2 pi w^2)`).
     pub gpe_scale_b: Option<f32>,
+    /// The map tokens' positional encoding: the paper's Gaussian, or Gaussian + learned 2D.
+    pub map_position: MapPosition,
     /// RGB image side in pixels (square, HWC RGB8).
     pub rgb_size_px: usize,
     /// Depth image side in pixels (square, normalised 0..1).
@@ -265,6 +306,7 @@ impl ModelConfig {
             map_cells_per_token: 4,
             gpe_width_cells: 20.0,
             gpe_scale_b: None,
+            map_position: MapPosition::Gaussian,
             rgb_size_px: 224,
             depth_size_px: 256,
             backbone: BackboneKind::SmallCnn,
@@ -380,6 +422,18 @@ impl ModelConfig {
             return Err(ModelError::config(
                 "ablation",
                 format!("ablations apply to sasra only, not {}", self.kind.name()),
+            ));
+        }
+        if self.map_position != MapPosition::Gaussian && !self.uses_map() {
+            return Err(ModelError::config(
+                "map_position",
+                format!(
+                    "{} needs a model that reads the map ({}{} does not)",
+                    self.map_position.name(),
+                    self.kind.name(),
+                    self.ablation
+                        .map_or(String::new(), |a| format!(" {}", a.name()))
+                ),
             ));
         }
         if !(0.0..1.0).contains(&self.dropout) {
@@ -500,6 +554,25 @@ mod tests {
             cfg.validate(),
             Err(ModelError::Config { field: "heads", .. })
         ));
+        for (kind, ablation) in [
+            (ModelKind::Cma, None),
+            (ModelKind::Sasra, Some(Ablation::NoSm)),
+        ] {
+            let cfg = ModelConfig {
+                map_position: MapPosition::Directional,
+                ..ModelConfig::preset(kind, ablation, Preset::Tiny).unwrap()
+            };
+            let err = cfg.validate().unwrap_err().to_string();
+            assert!(
+                err.contains("map_position") && err.contains("reads the map"),
+                "{err}"
+            );
+        }
+        assert_eq!(
+            MapPosition::from_name("directional").ok(),
+            Some(MapPosition::Directional)
+        );
+        assert!(MapPosition::from_name("left").is_err());
     }
 
     #[test]
@@ -508,6 +581,8 @@ mod tests {
         assert!(err.is_err_and(|e| e.to_string().contains("hiddn")));
         let cfg: ModelConfig = serde_json::from_str(r#"{"kind": "cma-sm"}"#).unwrap_or_default();
         assert_eq!(cfg.kind, ModelKind::CmaSm);
+        // A config.json written before the direction-aware option reads as the paper's map.
+        assert_eq!(cfg.map_position, MapPosition::Gaussian);
     }
 
     #[test]

@@ -42,7 +42,7 @@ pub use blocks::LanguageEncoder;
 pub use checkpoint::{
     file_digest, fnv1a, load_checkpoint, load_checkpoint_on, read_config, save_checkpoint,
 };
-pub use config::{Ablation, BackboneKind, ModelConfig, ModelKind, Preset};
+pub use config::{Ablation, BackboneKind, MapPosition, ModelConfig, ModelKind, Preset};
 pub use data::{EpisodeBatch, EpisodeData, FrameFeatures, InstructionBatch, StepObs};
 pub use error::ModelError;
 pub use glove::{load_word_embeddings, WordEmbeddings};

@@ -16,7 +16,7 @@ use crate::blocks::{
     attend_cached, causal_mask, encoder_config, self_attend, sinusoidal, split_heads,
     CrossAttentionLayer, LanguageEncoder, ProjectedMemory, LAYER_NORM_EPS,
 };
-use crate::config::{Ablation, DEPTH_GRID, PREV_ACTION_VOCAB};
+use crate::config::{Ablation, MapPosition, DEPTH_GRID, PREV_ACTION_VOCAB};
 use crate::ModelConfig;
 
 /// Map tokens with the Gaussian positional encoding through self-attention (the first half of
@@ -30,6 +30,12 @@ pub struct MapEncoder {
     pub gpe_embed: Linear,
     /// Self-attention layers over the map tokens.
     pub self_attn: TransformerEncoder,
+    /// The direction-aware option's learned 2D encoding (`map_position = directional`): row
+    /// part `[tokens per side, hidden]` (token `r * n + c` gets `row[r] + col[c]`), absent under
+    /// the paper's Gaussian.
+    pub pe_row: Option<Param<Tensor<2>>>,
+    /// The learned 2D encoding's column part `[tokens per side, hidden]`.
+    pub pe_col: Option<Param<Tensor<2>>>,
     /// `F(d)` per token (fixed, from the config).
     #[module(skip)]
     pub gpe_values: Vec<f32>,
@@ -38,22 +44,42 @@ pub struct MapEncoder {
 impl MapEncoder {
     /// Builds the block with `layers` self-attention layers.
     pub fn new(cfg: &ModelConfig, layers: usize, device: &Device) -> Self {
+        let learned = |side: usize| {
+            let pe = Initializer::Normal {
+                mean: 0.0,
+                std: 0.02,
+            };
+            pe.init([side, cfg.hidden], device)
+        };
+        let directional = cfg.map_position == MapPosition::Directional;
         Self {
             map_embed: LinearConfig::new(cfg.map_channels, cfg.hidden).init(device),
             gpe_embed: LinearConfig::new(1, cfg.hidden).init(device),
             self_attn: encoder_config(cfg, layers).init(device),
+            pe_row: directional.then(|| learned(cfg.map_tokens_per_side)),
+            pe_col: directional.then(|| learned(cfg.map_tokens_per_side)),
             gpe_values: cfg.gpe_values(),
         }
     }
 
-    /// The GPE, `[1, tokens, hidden]`.
+    /// The tokens' positional encoding, `[1, tokens, hidden]`: the GPE, plus the learned 2D
+    /// encoding under `map_position = directional`.
     pub fn gpe(&self, device: &Device) -> Tensor<3> {
         let n = self.gpe_values.len();
         let f = Tensor::<2>::from_data(TensorData::new(self.gpe_values.clone(), [n, 1]), device);
-        self.gpe_embed.forward(f).unsqueeze::<3>()
+        let gpe = self.gpe_embed.forward(f).unsqueeze::<3>();
+        match (&self.pe_row, &self.pe_col) {
+            (Some(row), Some(col)) => {
+                let [side, h] = row.dims();
+                let pe = row.val().unsqueeze_dim::<3>(1) + col.val().unsqueeze_dim::<3>(0);
+                gpe + pe.reshape([1, side * side, h])
+            }
+            _ => gpe,
+        }
     }
 
-    /// `[batch, tokens, map_channels]` -> (`s^s` `[batch, tokens, hidden]`, GPE `[1, tokens, hidden]`).
+    /// `[batch, tokens, map_channels]` -> (`s^s` `[batch, tokens, hidden]`, its positional
+    /// encoding `[1, tokens, hidden]`).
     pub fn forward(&self, maps: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
         let gpe = self.gpe(&maps.device());
         let s = self.map_embed.forward(maps) + gpe.clone();

@@ -59,6 +59,10 @@ pub struct TrainerConfig {
     pub grad_clip_norm: Option<f32>,
     /// The LR schedule.
     pub schedule: LrSchedule,
+    /// Parts the batch of each step is cut into, each on its own thread (see
+    /// [`Trainer::train_step`]). Results are the same bytes for a given count whatever the
+    /// number of threads or cores; another count gives the same step up to float rounding.
+    pub shards: usize,
 }
 
 impl Default for TrainerConfig {
@@ -67,6 +71,7 @@ impl Default for TrainerConfig {
             lr: 2.5e-4,
             grad_clip_norm: Some(1.0),
             schedule: LrSchedule::Constant,
+            shards: SHARDS,
         }
     }
 }
@@ -202,14 +207,14 @@ impl Trainer {
     /// One iteration: forward over the whole episodes, inflection-weighted loss, backward,
     /// clipped Adam step. Returns the loss before the step.
     ///
-    /// The batch is cut into [`SHARDS`] runs of whole episodes with about equal numbers of
+    /// The batch is cut into [`TrainerConfig::shards`] runs of whole episodes with about equal numbers of
     /// steps ([`shard_bounds`]); each runs its forward and backward on its own thread, on its
     /// own fork of the model (its own autodiff graph: burn serialises backward passes that
     /// share a graph), with its part of the loss (its episodes' mean times their share of the
     /// batch). The gradients are summed in shard order, so the step is the full batch's
     /// gradient step and the same bytes whichever thread finishes first.
     pub fn train_step(&mut self, episodes: &[EpisodeData]) -> Result<f32, ModelError> {
-        self.train_step_in(episodes, SHARDS)
+        self.train_step_in(episodes, self.cfg.shards)
     }
 
     /// [`Trainer::train_step`] with the batch cut into `shards` parts (at least 1, at most one
@@ -401,9 +406,16 @@ fn param_manifest<M: Module>(model: &M) -> Vec<String> {
     p.out
 }
 
-/// How many parts [`Trainer::train_step`] cuts a batch into (one per core of the machine we
-/// measure on; a fixed number, so the result does not depend on the machine).
+/// How many parts [`Trainer::train_step`] cuts a batch into unless told
+/// ([`TrainerConfig::shards`]): a fixed number, so that a library user's result does not depend
+/// on the machine. The command line defaults to [`default_shards`] and records the count.
 pub const SHARDS: usize = 2;
+
+/// A shard per core of this machine (`std::thread::available_parallelism`, 1 when unknown): the
+/// command line's default.
+pub fn default_shards() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
 
 /// Cuts `episodes` into at most `shards` consecutive, non-empty runs with about equal numbers
 /// of steps (a run ends once it reaches its share of the steps).

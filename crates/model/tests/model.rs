@@ -7,7 +7,7 @@ use sasra_model::blocks::LanguageEncoder;
 use sasra_model::burn::tensor::{Tensor, TensorData};
 use sasra_model::{
     backend, inflection_loss, load_checkpoint, save_checkpoint, Ablation, EpisodeBatch,
-    InstructionBatch, Model, ModelConfig, ModelError, ModelKind, Preset, ResNet,
+    InstructionBatch, MapPosition, Model, ModelConfig, ModelError, ModelKind, Preset, ResNet,
     RgbdLinguisticTransformer, SlamT, SplitMix64,
 };
 
@@ -383,4 +383,68 @@ fn parameter_counts_are_the_twins() {
         })
         .sum();
     assert_eq!(cfg.num_trainable_params().unwrap(), in_file);
+}
+
+/// The map branch's pooled output for `maps` and for its left-right mirror, and for a quarter
+/// turn of it: `(mirror difference, rotation difference)`, the largest absolute differences.
+fn map_branch_symmetry(cfg: &ModelConfig) -> (f32, f32) {
+    let device = backend::cpu();
+    let n = cfg.map_tokens_per_side;
+    let c = cfg.map_channels;
+    let mut rng = SplitMix64::new(3);
+    let maps: Vec<f32> = (0..2 * n * n * c)
+        .map(|_| (rng.next_f32() < 0.2) as u8 as f32)
+        .collect();
+    let moved = |to: &dyn Fn(usize, usize) -> (usize, usize)| {
+        let mut out = vec![0.0; maps.len()];
+        for b in 0..2 {
+            for r in 0..n {
+                for col in 0..n {
+                    let (r2, c2) = to(r, col);
+                    let src = (b * n * n + r * n + col) * c;
+                    let dst = (b * n * n + r2 * n + c2) * c;
+                    out[dst..dst + c].copy_from_slice(&maps[src..src + c]);
+                }
+            }
+        }
+        out
+    };
+    let mirror = moved(&|r, col| (r, n - 1 - col));
+    let turn = moved(&|r, col| (col, n - 1 - r));
+    let ins = InstructionBatch::new(cfg, &[&[4, 5, 6, 0], &[7, 9, 0]], &device).expect("ins");
+    // Seeded weights (the model's own init), so the figures below are the same every run.
+    let net = cfg.init(&device, 0).expect("init").sasra.expect("sasra");
+    let v = net.language_encoder.forward(&ins);
+    let slam = net.slam_t.expect("slam-t");
+    let pooled = |m: &[f32]| -> Vec<f32> {
+        let t = Tensor::<3>::from_data(TensorData::new(m.to_vec(), [2, n * n, c]), &device);
+        slam.forward(t, v.clone(), ins.pad_mask.clone())
+            .mean_dim(1)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap()
+    };
+    let base = pooled(&maps);
+    (
+        max_abs_diff(&base, &pooled(&mirror)),
+        max_abs_diff(&base, &pooled(&turn)),
+    )
+}
+
+/// The paper's Gaussian positional encoding depends on a token's distance from the agent only,
+/// so SLAM-T's pooled output cannot tell a map from its mirror or its quarter turn; the
+/// direction-aware option (`map_position = directional`) can.
+#[test]
+fn only_the_directional_map_encoding_tells_left_from_right() {
+    let gaussian = tiny(ModelKind::Sasra);
+    assert_eq!(gaussian.map_position, MapPosition::Gaussian);
+    let (mirror, turn) = map_branch_symmetry(&gaussian);
+    assert!(mirror < 1e-5 && turn < 1e-5, "{mirror} {turn}");
+
+    let directional = ModelConfig {
+        map_position: MapPosition::Directional,
+        ..gaussian
+    };
+    let (mirror, turn) = map_branch_symmetry(&directional);
+    assert!(mirror > 1e-4 && turn > 1e-4, "{mirror} {turn}");
 }

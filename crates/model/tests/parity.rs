@@ -318,6 +318,7 @@ fn two_clipped_adam_steps_match() {
         lr,
         grad_clip_norm: Some(1.0),
         schedule: LrSchedule::Constant,
+        ..TrainerConfig::default()
     };
     // A loaded checkpoint forked to the autodiff device: from_model puts it back into training.
     let mut trainer =

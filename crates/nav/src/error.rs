@@ -15,6 +15,12 @@ pub enum NavError {
     )]
     NoFloor,
     #[error(
+        "the mesh has no upward-facing floor, but {triangles} level triangles ({area_m2} m^2) \
+         face down: its faces are wound clockwise, or its up axis is not +y (a z-up mesh, as \
+         raw Matterport ones are, reads with --up z)"
+    )]
+    FloorFacesDown { triangles: usize, area_m2: f64 },
+    #[error(
         "the navigable space is empty: no floor cell is {agent_radius_m} m away from every \
          obstacle at {cell_size_m} m cells"
     )]

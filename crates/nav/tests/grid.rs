@@ -291,3 +291,56 @@ fn bad_input_is_an_error_not_a_panic() {
         );
     }
 }
+
+/// `t` wound the other way: the same face, facing the other side.
+fn flipped(mut t: sasra_scene::Triangle) -> sasra_scene::Triangle {
+    t.v.swap(1, 2);
+    t
+}
+
+#[test]
+fn floor_faces_that_face_down_are_turned_or_reported() {
+    let cfg = NavConfig::default();
+    // Without its ceiling, as a scan often is (its top would otherwise outweigh a floor with
+    // half its faces turned over, and be taken for the floor level).
+    let mut mesh = testhouse::open_room(4.0, 3.0).mesh();
+    mesh.triangles
+        .retain(|t| t.class != sasra_scene::Class::CEILING);
+    let reference = NavGrid::from_mesh(&mesh, &cfg).unwrap();
+    // Every other upward floor face wound the other way, as scans often leave them.
+    let mut mixed = mesh.clone();
+    let mut k = 0;
+    for t in mixed.triangles.iter_mut() {
+        if t.class == sasra_scene::Class::FLOOR && t.normal().y > 0.0 {
+            if k % 2 == 1 {
+                *t = flipped(*t);
+            }
+            k += 1;
+        }
+    }
+    assert!(k >= 2);
+    let g = NavGrid::from_mesh(&mixed, &cfg).unwrap();
+    assert_eq!(g.navigable_area_m2(), reference.navigable_area_m2());
+
+    // Nothing faces up: the error says what faces down and how to read the mesh.
+    let mut down = Mesh::new();
+    let q = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+    ];
+    down.push_quad(q, sasra_scene::Class::FLOOR, 0, [9, 9, 9]);
+    let flipped_quad: Vec<_> = down.triangles.iter().map(|t| flipped(*t)).collect();
+    let upward = down.triangles[0].normal().y > 0.0;
+    down.triangles = if upward { flipped_quad } else { down.triangles };
+    let err = NavGrid::from_mesh(&down, &cfg).unwrap_err();
+    assert_eq!(
+        err,
+        NavError::FloorFacesDown {
+            triangles: 2,
+            area_m2: 16.0
+        }
+    );
+    assert!(err.to_string().contains("--up z"), "{err}");
+}

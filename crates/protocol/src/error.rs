@@ -52,7 +52,7 @@ pub enum ProtocolError {
 /// ` (--batch-size)` for `protocol.batch_size`: the flag a user changed, when the field is one.
 fn flag_hint(field: &str) -> String {
     let last = field.rsplit('.').next().unwrap_or(field);
-    if field.starts_with("protocol.") || field == "seed" {
+    if field.starts_with("protocol.") || field == "seed" || field == "shards" {
         format!(" (--{})", last.replace('_', "-"))
     } else {
         String::new()

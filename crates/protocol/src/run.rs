@@ -86,6 +86,10 @@ pub struct RunOptions {
     /// `backbones.safetensors`), copied into the run. Without it, a `dagger` run takes the
     /// ones beside its starting checkpoint.
     pub backbones: Option<PathBuf>,
+    /// Parts each training step's batch is cut into, one thread each (results are the same
+    /// bytes for a given count on any machine). `None`: the count a resumed run recorded, else
+    /// one per core.
+    pub shards: Option<usize>,
 }
 
 /// The stage a progress report is about.
@@ -319,8 +323,17 @@ impl Run {
             backbones: hash(&backbones_file)?,
             word_embeddings: opts.word_embeddings.as_deref().map(hash).transpose()?,
             start_checkpoint: opts.start_checkpoint.as_deref().map(hash).transpose()?,
-            shards: sasra_model::train::SHARDS,
+            shards: opts
+                .shards
+                .or_else(|| recorded_shards(&dir.join(RUN_FILE)))
+                .unwrap_or_else(sasra_model::train::default_shards),
         };
+        if cfg.shards == 0 {
+            return Err(ProtocolError::Options {
+                field: "shards",
+                problem: "must be at least 1".into(),
+            });
+        }
         let run_file = dir.join(RUN_FILE);
         let cfg_json = to_json(&cfg);
         if run_file.is_file() {
@@ -696,6 +709,7 @@ impl Run {
         let tcfg = TrainerConfig {
             lr: self.cfg.protocol.min_lr,
             grad_clip_norm: self.cfg.protocol.grad_clip_norm,
+            shards: self.cfg.shards,
             ..TrainerConfig::default()
         };
         let Some(last) = &self.state.last else {
@@ -850,12 +864,12 @@ impl Run {
         self.scalars(
             epoch,
             &[
-                ("val_seen/SR", stats.success),
-                ("val_seen/SPL", stats.spl),
-                ("val_seen/nDTW", stats.ndtw),
-                ("val_seen/NE", stats.distance_to_goal),
-                ("val_seen/OS", stats.oracle_success),
-                ("val_seen/TL", stats.path_length),
+                ("val_seen/SR", stats.mean.success),
+                ("val_seen/SPL", stats.mean.spl),
+                ("val_seen/nDTW", stats.mean.ndtw),
+                ("val_seen/NE", stats.mean.distance_to_goal),
+                ("val_seen/OS", stats.mean.oracle_success),
+                ("val_seen/TL", stats.mean.path_length),
                 (
                     "throughput/val_episodes_per_s",
                     stats.num_episodes as f64 / seconds.max(1e-9),
@@ -873,7 +887,7 @@ impl Run {
             // so the longer-trained model is kept) and does not count against the patience: a
             // model that reaches no goal yet is not stopped for it, nor kept at its first epoch.
             Some(best) => {
-                let key = |s: &Aggregate| (s.spl, s.success);
+                let key = |s: &Aggregate| (s.mean.spl, s.mean.success);
                 key(&stats) >= key(best)
             }
         };
@@ -1048,4 +1062,11 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
             source: std::io::Error::other(other.to_string()),
         },
     })
+}
+
+/// The shard count an existing run recorded in its `run.json`, if it has one.
+fn recorded_shards(run_file: &Path) -> Option<usize> {
+    let text = std::fs::read(run_file).ok()?;
+    let v: serde_json::Value = serde_json::from_slice(&text).ok()?;
+    v.get("shards")?.as_u64().map(|n| n as usize)
 }

@@ -18,6 +18,6 @@ pub use class::Class;
 pub use error::SceneError;
 pub use geom::{Aabb, Pose};
 pub use house::{Door, House, Object, Rect, Room, RoomType, Solid, Window};
-pub use mesh::{BoxFaces, Mesh, Triangle};
+pub use mesh::{BoxFaces, Mesh, Triangle, UpAxis};
 pub use rng::Rng;
 pub use scene::{save_house, write_atomic, Scene, HOUSE_FILE};

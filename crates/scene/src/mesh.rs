@@ -37,6 +37,35 @@ pub struct Mesh {
     pub triangles: Vec<Triangle>,
 }
 
+/// Which axis of a mesh file points up. Everything here is y up (Habitat's frame); raw
+/// Matterport meshes, and Habitat's MP3D scenes before its dataset config turns them, are z up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UpAxis {
+    #[default]
+    #[serde(rename = "y")]
+    Y,
+    #[serde(rename = "z")]
+    Z,
+}
+
+impl UpAxis {
+    /// `point` of a mesh with this up axis in the y-up frame: for z up, `(x, y, z) -> (x, z, -y)`,
+    /// a rotation (so windings, and which side a face faces, are kept).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use sasra_scene::UpAxis;
+    /// assert_eq!(UpAxis::Z.to_y_up(Vec3::new(1.0, 2.0, 3.0)), Vec3::new(1.0, 3.0, -2.0));
+    /// assert_eq!(UpAxis::Y.to_y_up(Vec3::new(1.0, 2.0, 3.0)), Vec3::new(1.0, 2.0, 3.0));
+    /// ```
+    pub fn to_y_up(self, point: Vec3) -> Vec3 {
+        match self {
+            UpAxis::Y => point,
+            UpAxis::Z => Vec3::new(point.x, point.z, -point.y),
+        }
+    }
+}
+
 /// Which faces of a box to emit: a face hidden against a neighbour is better left out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BoxFaces {
@@ -60,6 +89,16 @@ impl BoxFaces {
 }
 
 impl Mesh {
+    /// The mesh turned from `up` into the y-up frame.
+    pub fn with_up(mut self, up: UpAxis) -> Mesh {
+        if up != UpAxis::Y {
+            for t in &mut self.triangles {
+                t.v = t.v.map(|p| up.to_y_up(p));
+            }
+        }
+        self
+    }
+
     pub fn new() -> Mesh {
         Mesh::default()
     }

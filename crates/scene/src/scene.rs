@@ -1,7 +1,7 @@
 //! A scene as every later stage sees it: a labelled mesh, and the house layout when the scene
 //! is a procedural house.
 
-use crate::{House, Mesh, SceneError};
+use crate::{House, Mesh, SceneError, UpAxis};
 use std::path::{Path, PathBuf};
 
 /// The file inside a house directory that holds the layout.
@@ -26,10 +26,26 @@ impl Scene {
         }
     }
 
-    /// Reads a house directory, a `house.json`, or a mesh file (`.glb`, `.gltf`, `.obj`, `.ply`).
+    /// Reads a house directory, a `house.json`, or a mesh file (`.glb`, `.gltf`, `.obj`, `.ply`)
+    /// whose up axis is +y.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with_up(path, UpAxis::Y)
+    }
+
+    /// [`Scene::load`] for a mesh file whose up axis is `up`, turned into the y-up frame (a
+    /// house is always y up; any other `up` for one is an error).
+    pub fn load_with_up(path: &Path, up: UpAxis) -> Result<Scene, SceneError> {
+        let house_up = |scene: Result<Scene, SceneError>| {
+            if up != UpAxis::Y {
+                return Err(SceneError::invalid(
+                    path,
+                    "a generated house is y up; an up axis applies to mesh files only",
+                ));
+            }
+            scene
+        };
         if path.is_dir() {
-            return Scene::load_house(&path.join(HOUSE_FILE), path);
+            return house_up(Scene::load_house(&path.join(HOUSE_FILE), path));
         }
         if !path.exists() {
             return Err(SceneError::io(
@@ -42,10 +58,10 @@ impl Scene {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
-            Some("json") => Scene::load_house(path, path),
+            Some("json") => house_up(Scene::load_house(path, path)),
             Some("glb") | Some("gltf") | Some("obj") | Some("ply") => Ok(Scene {
                 source: path.to_path_buf(),
-                mesh: crate::io::import(path)?,
+                mesh: crate::io::import(path)?.with_up(up),
                 house: None,
             }),
             _ => Err(SceneError::UnsupportedFormat {

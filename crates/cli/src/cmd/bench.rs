@@ -19,7 +19,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         }
         let cfg = super::train::model_config(&a.model, None, a.preset)?;
         let r = pool.install(|| {
-            sasra_model::bench_train_kind(cfg.kind, super::train::model_preset(a.preset))
+            let shards = a.shards.unwrap_or_else(sasra_model::train::default_shards);
+            sasra_model::bench_train_kind(cfg.kind, super::train::model_preset(a.preset), shards)
         })?;
         say!("{}", r.to_json_line());
         return Ok(());
@@ -30,7 +31,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             a.target
         );
     };
-    let scene = super::load_scene(scene)?;
+    let scene = super::load_scene(scene, a.up)?;
     let source = scene.source.clone();
     let world = World::build(scene, &EnvConfig::default())
         .with_context(|| format!("cannot build the navigable space of {}", source.display()))?;

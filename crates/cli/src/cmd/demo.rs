@@ -193,6 +193,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
         word_embeddings: None,
         start_checkpoint: None,
         backbones: None,
+        shards: None,
     };
     eprintln!(
         "training a small SASRA on the tiny benchmark's train split ({})",
@@ -210,7 +211,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
     let episodes = sasra_eval::read_episodes(&eval_dir.join(sasra_eval::EPISODES_FILE))?;
     let first_success = episodes
         .iter()
-        .filter(|e| e.success == 1.0)
+        .filter(|e| e.metrics.success == 1.0)
         .map(|e| e.episode_id)
         .min();
     let first = episodes.iter().map(|e| e.episode_id).min();

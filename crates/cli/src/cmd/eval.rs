@@ -182,14 +182,14 @@ pub fn table(rows: &[(&str, &Aggregate)]) -> String {
         out += &format!(
             "\n{:<10} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>7.2} {:>7.2} {:>7.1} {:>9}",
             name,
-            a.success,
-            a.spl,
-            a.ndtw,
-            a.sdtw,
-            a.oracle_success,
-            a.distance_to_goal,
-            a.path_length,
-            a.steps_taken,
+            a.mean.success,
+            a.mean.spl,
+            a.mean.ndtw,
+            a.mean.sdtw,
+            a.mean.oracle_success,
+            a.mean.distance_to_goal,
+            a.mean.path_length,
+            a.mean.steps_taken,
             a.num_episodes
         );
     }

@@ -8,7 +8,7 @@ pub fn run(a: &MapArgs) -> Result<()> {
     if a.scale == 0 || a.scale > 400 {
         bail!("--scale {}: expected 1 to 400 pixels per metre", a.scale);
     }
-    let scene = super::load_scene(&a.scene)?;
+    let scene = super::load_scene(&a.scene, a.up)?;
     let source = scene.source.clone();
     let world = World::build(scene, &EnvConfig::default())
         .with_context(|| format!("cannot build the navigable space of {}", source.display()))?;

@@ -34,9 +34,11 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// Loads a scene given on the command line, naming it in the error.
-pub fn load_scene(path: &Path) -> Result<Scene> {
-    Scene::load(path).with_context(|| format!("cannot load scene {}", path.display()))
+/// Loads a scene given on the command line (a mesh file with `--up`'s axis up), naming it in
+/// the error.
+pub fn load_scene(path: &Path, up: crate::args::UpArg) -> Result<Scene> {
+    Scene::load_with_up(path, up.axis())
+        .with_context(|| format!("cannot load scene {}", path.display()))
 }
 
 /// Parses `N` comma-separated finite numbers given to `--flag`.

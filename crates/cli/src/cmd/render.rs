@@ -15,7 +15,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.size == 0 || a.size > 8192 {
         bail!("--size {}: expected 1 to 8192 pixels", a.size);
     }
-    let scene = super::load_scene(&a.scene)?;
+    let scene = super::load_scene(&a.scene, a.up)?;
     if !a.anywhere {
         check_navigable(&scene, position)?;
     }

@@ -362,7 +362,7 @@ impl Experiment {
         let opts = RunOptions {
             bench_dir: self.bench_dir(),
             out_dir: self.run_dir(arm, phase, seed),
-            model: ModelConfig::preset(arm.kind, arm.ablation, self.cfg.model_preset)?,
+            model: arm.model(self.cfg.model_preset)?,
             map: MapConfig::default(),
             env: EnvConfig::default(),
             protocol: self.cfg.protocol_for(phase.regime()),
@@ -371,6 +371,7 @@ impl Experiment {
             start_checkpoint: (phase == Phase::Dagger).then(|| self.best(arm, Phase::Tf, seed)),
             backbones: (self.pretrained && phase == Phase::Tf)
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
+            shards: None,
         };
         let report = super::train::run_protocol(&opts)?;
         if report.best_epoch.is_none() {
@@ -564,7 +565,7 @@ impl Experiment {
         for (what, success) in [("success", 1.0), ("failure", 0.0)] {
             let pick = eps
                 .iter()
-                .filter(|e| e.success == success)
+                .filter(|e| e.metrics.success == success)
                 .map(|e| e.episode_id)
                 .min();
             ids.insert(what, pick);

@@ -6,7 +6,7 @@ use std::path::Path;
 pub fn run(cmd: SceneCommand) -> Result<()> {
     match cmd {
         SceneCommand::Gen { seed, out } => gen(seed, &out),
-        SceneCommand::Export { scene, out } => export(&scene, &out),
+        SceneCommand::Export { scene, out, up } => export(&scene, &out, up),
     }
 }
 
@@ -27,8 +27,8 @@ fn gen(seed: u64, out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn export(scene: &Path, out: &Path) -> Result<()> {
-    let scene = super::load_scene(scene)?;
+fn export(scene: &Path, out: &Path, up: crate::args::UpArg) -> Result<()> {
+    let scene = super::load_scene(scene, up)?;
     sasra_scene::io::export(&scene.mesh, out)
         .with_context(|| format!("cannot export to {}", out.display()))?;
     say!("wrote {} ({} triangles)", out.display(), scene.mesh.len());

@@ -6,11 +6,15 @@ use anyhow::{bail, Result};
 use sasra_agent::{train, Progress, TrainOptions};
 use sasra_env::EnvConfig;
 use sasra_map::MapConfig;
-use sasra_model::{Ablation, ModelConfig, ModelKind, Preset, TrainerConfig};
+use sasra_model::{Ablation, MapPosition, ModelConfig, ModelKind, Preset, TrainerConfig};
 use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
 
 pub fn run(a: &TrainArgs) -> Result<()> {
-    let model = model_config(&a.model, a.ablation.as_deref(), a.preset)?;
+    let model = ModelConfig {
+        map_position: MapPosition::from_name(&a.map_position)?,
+        ..model_config(&a.model, a.ablation.as_deref(), a.preset)?
+    };
+    model.validate()?;
     match (&a.bench, &a.split) {
         (Some(bench), None) => protocol(a, bench, model),
         (None, Some(_)) => fixed_iterations(a, model),
@@ -49,6 +53,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         word_embeddings: a.embeddings.clone(),
         start_checkpoint: a.from.clone(),
         backbones: a.backbones.clone(),
+        shards: a.shards,
     };
     let report = run_protocol(&opts)?;
     match (&report.best_epoch, &report.best) {
@@ -56,10 +61,10 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
             "{} epochs{}; best epoch {epoch}: val_seen SR {:.3}, SPL {:.3}, nDTW {:.3}, NE {:.2} m ({} episodes)",
             report.epochs,
             if report.stopped_early { " (teacher forcing stopped early)" } else { "" },
-            best.success,
-            best.spl,
-            best.ndtw,
-            best.distance_to_goal,
+            best.mean.success,
+            best.mean.spl,
+            best.mean.ndtw,
+            best.mean.distance_to_goal,
             best.num_episodes
         ),
         _ => say!("{} epochs; nothing validated", report.epochs),
@@ -163,6 +168,7 @@ fn fixed_iterations(a: &TrainArgs, model: ModelConfig) -> Result<()> {
         model,
         trainer: TrainerConfig {
             lr: a.lr,
+            shards: a.shards.unwrap_or_else(sasra_model::train::default_shards),
             ..TrainerConfig::default()
         },
         map: MapConfig::default(),

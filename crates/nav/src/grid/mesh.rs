@@ -24,6 +24,9 @@ impl NavGrid {
     /// The navigable space of a labelled mesh (y up, metres, front faces counter-clockwise).
     /// The floor level is the lowest height holding at least half as much upward-facing area
     /// as the most common height, so a ceiling slab's top or a large table does not win.
+    /// Level faces at the floor level that face down (wound the other way, as scans and
+    /// exporters often leave some) are turned and count as floor; a mesh whose level faces
+    /// all face down is an error that says so ([`NavError::FloorFacesDown`]).
     ///
     /// ```
     /// use sasra_nav::{testhouse, NavConfig, NavGrid};
@@ -36,11 +39,16 @@ impl NavGrid {
         cfg.validate()?;
         let min_up = cfg.max_slope_deg.to_radians().cos();
         let step = cfg.step_height_m;
-        let level = floor_level(mesh, min_up, step).ok_or(NavError::NoFloor)?;
+        let Some(level) = floor_level(mesh, min_up, step) else {
+            return Err(facing_down(mesh, min_up).unwrap_or(NavError::NoFloor));
+        };
         let floors: Vec<&Triangle> = mesh
             .triangles
             .iter()
-            .filter(|t| is_walkable(t, min_up) && overlaps_y(t, level - step, level + step))
+            .filter(|t| {
+                (is_walkable(t, min_up) || faces_down(t, min_up))
+                    && overlaps_y(t, level - step, level + step)
+            })
             .collect();
         let bounds = xz_bounds(&floors).ok_or(NavError::NoFloor)?;
         let geom = GridGeom::covering(bounds, cfg.cell_size_m, cfg.margin_cells);
@@ -62,6 +70,28 @@ fn is_walkable(t: &Triangle, min_up: f32) -> bool {
     let n = t.normal();
     let len = n.length();
     len > 0.0 && len.is_finite() && n.y >= min_up * len
+}
+
+/// A level face (within the walkable slope) that faces down.
+fn faces_down(t: &Triangle, min_up: f32) -> bool {
+    let n = t.normal();
+    let len = n.length();
+    len > 0.0 && len.is_finite() && -n.y >= min_up * len
+}
+
+/// The error for a mesh without an upward-facing floor whose level faces face down, if it has
+/// any.
+fn facing_down(mesh: &Mesh, min_up: f32) -> Option<NavError> {
+    let down: Vec<&Triangle> = mesh
+        .triangles
+        .iter()
+        .filter(|t| faces_down(t, min_up))
+        .collect();
+    let area: f64 = down.iter().map(|t| 0.5 * t.normal().length() as f64).sum();
+    (!down.is_empty()).then(|| NavError::FloorFacesDown {
+        triangles: down.len(),
+        area_m2: (area * 100.0).round() / 100.0,
+    })
 }
 
 fn overlaps_y(t: &Triangle, lo: f32, hi: f32) -> bool {
