@@ -114,7 +114,9 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     std::fs::write(&bad_ckpt, &weights[..weights.len() / 2]).unwrap();
     let err = sasra_fails(&refs(&eval("cma", &bad_ckpt.to_string_lossy(), "eval-bad")));
     assert!(
-        err.contains("bad/checkpoint.safetensors") && err.contains("SafeTensors error"),
+        err.contains("bad/checkpoint.safetensors")
+            && err.contains("truncated: tensor `")
+            && err.contains("bytes short"),
         "{err}"
     );
 

@@ -132,6 +132,118 @@ pub(crate) fn check_apply<S: AsRef<str>>(
     Ok(())
 }
 
+/// Bytes per element of a safetensors dtype, where we know it.
+fn dtype_bytes(dtype: &str) -> Option<u64> {
+    Some(match dtype {
+        "F64" | "I64" | "U64" => 8,
+        "F32" | "I32" | "U32" => 4,
+        "F16" | "BF16" | "I16" | "U16" => 2,
+        "I8" | "U8" | "BOOL" | "F8_E4M3" | "F8_E5M2" => 1,
+        _ => return None,
+    })
+}
+
+/// Reads a safetensors file's header and checks that every tensor's data is there, before
+/// burn-store maps the file: a truncated file names the first tensor it cuts, a file that is
+/// not safetensors says so (burn-store says only "incomplete metadata" or "header too large").
+pub(crate) fn check_safetensors(path: &Path) -> Result<(), ModelError> {
+    let fail = |message: String| ModelError::Checkpoint {
+        path: path.to_path_buf(),
+        message,
+    };
+    let (header, data_len) = read_safetensors_header(path)?;
+    let tensors = header
+        .as_object()
+        .ok_or_else(|| fail("not a safetensors file: its header is not a JSON object".into()))?;
+    let mut spans = tensors
+        .iter()
+        .filter(|(name, _)| *name != "__metadata__")
+        .map(|(name, entry)| {
+            tensor_span(entry)
+                .map(|(start, end)| (end, start, name))
+                .map_err(|problem| fail(format!("tensor `{name}`: {problem}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    spans.sort();
+    let cut: Vec<_> = spans.iter().filter(|(end, ..)| *end > data_len).collect();
+    if let Some(&&(end, start, name)) = cut.first() {
+        return Err(fail(format!(
+            "truncated: tensor `{name}` needs bytes {start}..{end} of the data, but the file \
+             holds {data_len} after its header ({} bytes short; {} of {} tensors cut)",
+            end - data_len,
+            cut.len(),
+            spans.len()
+        )));
+    }
+    if let Some(&(end, _, name)) = spans.last().filter(|(end, ..)| *end < data_len) {
+        return Err(fail(format!(
+            "damaged: {} bytes follow the data of the last tensor, `{name}`, which ends at \
+             byte {end} of {data_len}",
+            data_len - end
+        )));
+    }
+    Ok(())
+}
+
+/// A safetensors file's JSON header and the length of the data after it.
+fn read_safetensors_header(path: &Path) -> Result<(serde_json::Value, u64), ModelError> {
+    use std::io::Read;
+    let fail = |message: String| ModelError::Checkpoint {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut file = std::fs::File::open(path).map_err(io(path))?;
+    let file_len = file.metadata().map_err(io(path))?.len();
+    if file_len < 8 {
+        return Err(fail(format!(
+            "not a safetensors file: {file_len} bytes, less than its 8-byte header length"
+        )));
+    }
+    let mut len = [0u8; 8];
+    file.read_exact(&mut len).map_err(io(path))?;
+    let header_len = u64::from_le_bytes(len);
+    if header_len > file_len - 8 {
+        return Err(fail(format!(
+            "not a safetensors file, or truncated: its first 8 bytes give a header of \
+             {header_len} bytes, but only {} bytes follow them",
+            file_len - 8
+        )));
+    }
+    let mut header = vec![0u8; header_len as usize];
+    file.read_exact(&mut header).map_err(io(path))?;
+    let header = serde_json::from_slice(&header).map_err(|e| {
+        fail(format!(
+            "not a safetensors file: its header is not JSON ({e})"
+        ))
+    })?;
+    Ok((header, file_len - 8 - header_len))
+}
+
+/// A tensor's `data_offsets` from its header entry, checked against its dtype and shape.
+fn tensor_span(entry: &serde_json::Value) -> Result<(u64, u64), String> {
+    let bad = || "its header entry needs a dtype, a shape and two data_offsets".to_string();
+    let numbers = |key: &str| -> Option<Vec<u64>> {
+        entry[key]
+            .as_array()?
+            .iter()
+            .map(serde_json::Value::as_u64)
+            .collect()
+    };
+    let dtype = entry["dtype"].as_str().ok_or_else(bad)?;
+    let shape = numbers("shape").ok_or_else(bad)?;
+    let &[start, end] = numbers("data_offsets").ok_or_else(bad)?.as_slice() else {
+        return Err(bad());
+    };
+    let needed =
+        dtype_bytes(dtype).and_then(|b| shape.iter().try_fold(b, |acc, &d| acc.checked_mul(d)));
+    match needed {
+        Some(needed) if end.checked_sub(start) != Some(needed) => Err(format!(
+            "data_offsets {start}..{end} do not hold its {dtype} shape {shape:?} ({needed} bytes)"
+        )),
+        _ => Ok((start, end)),
+    }
+}
+
 /// Loads weights into a module, checking that the file fits it exactly.
 pub(crate) fn load_module_weights<M: Module>(
     module: &mut M,
@@ -143,6 +255,7 @@ pub(crate) fn load_module_weights<M: Module>(
             source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
         });
     }
+    check_safetensors(path)?;
     let mut store = SafetensorsStore::from_file(path)
         .validate(false)
         .allow_partial(true);

@@ -10,7 +10,9 @@ use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::pool::{AdaptiveAvgPool2d, AdaptiveAvgPool2dConfig, MaxPool2d, MaxPool2dConfig};
 use burn::nn::{BatchNorm, BatchNormConfig, PaddingConfig2d, Relu};
-use burn::store::{BurnToPyTorchAdapter, ModuleSnapshot, PyTorchToBurnAdapter, SafetensorsStore};
+use burn::store::{
+    ApplyError, BurnToPyTorchAdapter, ModuleSnapshot, PyTorchToBurnAdapter, SafetensorsStore,
+};
 use burn::tensor::{Device, Tensor};
 
 use crate::config::DEPTH_GRID;
@@ -166,8 +168,9 @@ impl ResNet {
 
     /// Loads a torchvision-layout safetensors file (e.g. converted from `resnet50()`'s
     /// `state_dict()`; `fc.*` and `num_batches_tracked` are ignored). Returns the module in
-    /// inference mode. Errors name the file and the tensor.
+    /// inference mode. Errors name the file and the tensor, as the file names it.
     pub fn load_torchvision(mut self, path: &Path) -> Result<Self, ModelError> {
+        crate::checkpoint::check_safetensors(path)?;
         let mut store = SafetensorsStore::from_file(path)
             .with_from_adapter(PyTorchToBurnAdapter)
             .with_key_remapping(r"downsample\.0\.", "downsample.conv.")
@@ -180,12 +183,19 @@ impl ResNet {
                 path: path.to_path_buf(),
                 message: e.to_string(),
             })?;
-        let unused: Vec<&String> = result
+        let errors: Vec<ApplyError> = result.errors.iter().map(torchvision_error).collect();
+        let missing: Vec<(String, String)> = result
+            .missing
+            .iter()
+            .map(|(name, container)| (torchvision_name(name), container.clone()))
+            .collect();
+        let unused: Vec<String> = result
             .unused
             .iter()
             .filter(|n| !n.starts_with("fc.") && !n.ends_with("num_batches_tracked"))
+            .map(|n| torchvision_name(n))
             .collect();
-        crate::checkpoint::check_apply(path, &result.errors, &result.missing, &unused)?;
+        crate::checkpoint::check_apply(path, &errors, &missing, &unused)?;
         Ok(self.no_grad().valid())
     }
 
@@ -201,6 +211,34 @@ impl ResNet {
                 message: e.to_string(),
             })
     }
+}
+
+/// A parameter's name in torchvision's layout from its path here: `downsample.conv` /
+/// `downsample.bn` are torchvision's `downsample.0` / `downsample.1`, and batch norm's
+/// `gamma` / `beta` its `weight` / `bias` (the only `gamma` and `beta` in a ResNet).
+fn torchvision_name(path: &str) -> String {
+    let name = path
+        .replace("downsample.conv.", "downsample.0.")
+        .replace("downsample.bn.", "downsample.1.");
+    if let Some(stem) = name.strip_suffix(".gamma") {
+        format!("{stem}.weight")
+    } else if let Some(stem) = name.strip_suffix(".beta") {
+        format!("{stem}.bias")
+    } else {
+        name
+    }
+}
+
+/// burn-store's diagnostic with the tensor named as torchvision names it.
+fn torchvision_error(e: &ApplyError) -> ApplyError {
+    let mut e = e.clone();
+    match &mut e {
+        ApplyError::ShapeMismatch { path, .. }
+        | ApplyError::DTypeMismatch { path, .. }
+        | ApplyError::AdapterError { path, .. }
+        | ApplyError::LoadError { path, .. } => *path = torchvision_name(path),
+    }
+    e
 }
 
 /// A depth ResNet-50 (one input channel) with a 1x1 compression conv to `C_d` + ReLU and
