@@ -4,9 +4,10 @@
 //!
 //! The check reads only the house (its rooms, objects, windows and doorways), the route's
 //! locations and the instruction's words, through a lexicon of its own; nothing of the
-//! speaker's reasoning. A word names a room when the route stands in a room of that type at
-//! some point, and a thing when one of its classes is within reach of the route there; the
-//! points must come in the instruction's order.
+//! speaker's reasoning. A word names a room where the route stands in a room of that type, a
+//! doorway where the route passes near one, and a thing where the route passes it (the route
+//! location nearest it) or, for a thing beside the start or the stop, there; those points
+//! must come in the instruction's order.
 
 use glam::Vec3;
 use sasra_episodes::speaker::describe_n;
@@ -19,6 +20,14 @@ use sasra_scene::{Aabb, Class, House, Rng, RoomType, Scene};
 /// 1.2 m and the things beside them or beside the goal, so 2 m leaves room for neither a
 /// thing across the house nor one named out of turn far along the route.
 const REACH_M: f32 = 2.0;
+/// A thing is named where the route passes it: at the route location nearest it, or up to
+/// this many locations (0.25 m each) after the thing named before it. Things said together
+/// ("the picture above the bed", "the table with four chairs") are passed within this of
+/// each other, whichever is named first.
+const PASSING: usize = 6;
+/// A thing this close to where the route starts or ends (m) may be named there, as the
+/// things the agent faces at the start or stops beside are.
+const AT_ENDS_M: f32 = 2.0;
 /// How far outside a room the route may be when the room is named (m): the expert stops
 /// within 0.5 m of a goal point that may lie by a doorway, so its last step can fall just
 /// outside the goal's room.
@@ -117,6 +126,50 @@ fn floor_distance(aabb: &Aabb, p: Vec3) -> f32 {
     dx.hypot(dz)
 }
 
+/// The footprints of the things `what` names (objects of its classes, or windows).
+fn things(house: &House, what: What) -> Vec<Aabb> {
+    match what {
+        What::Thing(classes) => house
+            .objects
+            .iter()
+            .filter(|o| classes.contains(&o.class))
+            .map(|o| o.aabb)
+            .collect(),
+        What::Window => house.windows.iter().map(|w| w.aabb).collect(),
+        What::Room(_) | What::Door => Vec::new(),
+    }
+}
+
+/// Where, at or after route location `at`, the route passes a thing `what` names: the
+/// location nearest the thing (that within [`REACH_M`]), which may lie up to [`PASSING`]
+/// locations before `at`; or the start or the end, for a thing beside them. Of several such
+/// things, the earliest.
+fn passes(house: &House, what: What, locations: &[Vec3], at: usize) -> Option<usize> {
+    let last = locations.len() - 1;
+    let mut best: Option<usize> = None;
+    for aabb in things(house, what) {
+        let (nearest, d) = locations
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, floor_distance(&aabb, *p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let mut here = Vec::new();
+        if d < REACH_M && nearest + PASSING >= at {
+            here.push(nearest.max(at));
+        }
+        if at <= PASSING && floor_distance(&aabb, locations[0]) < AT_ENDS_M {
+            here.push(at);
+        }
+        if floor_distance(&aabb, locations[last]) < AT_ENDS_M {
+            here.push(last);
+        }
+        if let Some(h) = here.into_iter().min() {
+            best = Some(best.map_or(h, |b| b.min(h)));
+        }
+    }
+    best
+}
+
 /// Whether `what` is true of the route at `p`.
 fn holds(house: &House, what: What, p: Vec3) -> bool {
     match what {
@@ -152,7 +205,13 @@ fn check(house: &House, locations: &[Vec3], text: &str) -> Result<(), String> {
     };
     let mut at = 0;
     for (word, what) in &said {
-        match (at..locations.len()).find(|&i| holds(house, *what, locations[i])) {
+        let found = match what {
+            What::Thing(_) | What::Window => passes(house, *what, locations, at),
+            What::Room(_) | What::Door => {
+                (at..locations.len()).find(|&i| holds(house, *what, locations[i]))
+            }
+        };
+        match found {
             Some(i) => at = i,
             None => {
                 return Err(format!(
@@ -222,7 +281,7 @@ fn instructions_over_many_houses_name_what_is_along_their_routes_in_order() {
         ..GenConfig::default()
     };
     let mut cases = Vec::new();
-    for seed in 20..26 {
+    for seed in 20..50 {
         let house = generate(seed, &gen);
         let grid = NavGrid::from_house(&house, &NavConfig::default()).unwrap();
         let mut rng = Rng::new(seed);
@@ -233,7 +292,7 @@ fn instructions_over_many_houses_name_what_is_along_their_routes_in_order() {
             }
         }
     }
-    assert_all_true(&cases, 6 * 8 * 6);
+    assert_all_true(&cases, 30 * 8 * 6);
 }
 
 /// The check can fail: the same instruction against another route, or its landmarks in the

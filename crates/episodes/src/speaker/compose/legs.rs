@@ -331,7 +331,8 @@ impl Writer<'_> {
             }
             Some(Event::Pass(m)) if self.chance(0.0, 0.3) => {
                 let opposite = matches!((l.side, m.side), (Some(a), Some(b)) if a != b);
-                let between = opposite && m.index - l.index <= 4 && self.rng.chance(0.5);
+                let between =
+                    opposite && m.index.saturating_sub(l.index) <= 4 && self.rng.chance(0.5);
                 let v = self.pick(if between { BETWEEN } else { PAST });
                 let (a, b) = (self.landmark(l, true), self.landmark(m, true));
                 self.clause(format!("{v} {a} and {b}"));

@@ -1,13 +1,13 @@
 //! How the route starts and where it ends.
 
 use super::geom::{closest_pass, floor_distance, heading_at, nearest_on, wall_gaps, Side};
-use super::landmarks::{only_as_part, relation, spot, LANDMARK_M};
+use super::landmarks::{only_as_part, relation, spot, LANDMARK_M, RELATED_M};
 use super::{room_type, unnamed, Goal, Scene, Start};
 use crate::speaker::look::Look;
 use crate::speaker::turn::heading_change_deg;
 use crate::PathSample;
 use glam::Vec3;
-use sasra_scene::{Class, Object};
+use sasra_scene::{Aabb, Class, Object};
 
 /// Objects closer than this to the goal point (m) are beside the agent when it stops.
 const BESIDE_M: f32 = 1.0;
@@ -89,6 +89,7 @@ pub(super) fn goal(scene: &Scene, path: &PathSample) -> Goal {
             passed_alike: 0,
         };
     };
+    let beside_end = |a: &Aabb| floor_distance(a, end) < RELATED_M;
     let near: Vec<_> = around(scene, path, end, heading)
         .into_iter()
         .filter(|(_, _, d, _)| *d < BESIDE_M)
@@ -110,8 +111,8 @@ pub(super) fn goal(scene: &Scene, path: &PathSample) -> Goal {
     });
     Goal {
         side: Side::of(end, heading, nearest_on(&o.aabb, end)),
-        spot: spot(house, o.room, &o.aabb, &look),
-        rel: relation(scene, o, end),
+        spot: spot(house, o.room, &o.aabb, &look, &beside_end),
+        rel: relation(scene, o, &beside_end),
         beside: near
             .iter()
             .filter_map(|(_, l, _, s)| s.filter(|s| s.is_lateral()).map(|s| ((*l).clone(), s)))

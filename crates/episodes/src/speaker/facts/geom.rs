@@ -71,6 +71,16 @@ pub(super) fn closest_pass(locations: &[Vec3], aabb: &Aabb, reach: f32) -> Optio
         .map(|(i, _)| i)
 }
 
+/// Whether the route comes nearest the box within `within` locations of location `i`: it is
+/// passed there, not only seen from there.
+pub(super) fn passed_at(locations: &[Vec3], aabb: &Aabb, i: usize, within: usize) -> bool {
+    locations
+        .iter()
+        .enumerate()
+        .min_by(|a, b| floor_distance(aabb, *a.1).total_cmp(&floor_distance(aabb, *b.1)))
+        .is_some_and(|(n, _)| n.abs_diff(i) <= within)
+}
+
 pub(super) fn nearest_index(points: &[Vec3], p: Vec3) -> usize {
     points
         .iter()

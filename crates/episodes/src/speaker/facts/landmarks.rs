@@ -1,19 +1,21 @@
 //! The landmarks a route passes, and what can be said of each: its side, its place in the
 //! room, and what stands on, above or around it.
 
-use super::geom::{closest_pass, floor_distance, gap_2d, side_at, wall_gaps, Side};
+use super::geom::{closest_pass, floor_distance, gap_2d, passed_at, side_at, wall_gaps, Side};
 use super::route::leg_of;
 use super::{Event, Held, Landmark, Leg, Relation, Scene, Spot};
 use crate::speaker::look::{cover_colour, look_of_window, shade_colour, Look};
 use crate::PathSample;
-use glam::Vec3;
 use sasra_scene::{Aabb, Class, House, Object};
 
 /// Objects closer than this to the route (m) are landmarks it passes.
 pub(super) const LANDMARK_M: f32 = 1.2;
 /// Things said of a landmark (what it stands on, what is around it) are said only when they
-/// too are this close (m) to where the route passes it.
+/// too are this close (m) to where the route passes it...
 pub(super) const RELATED_M: f32 = 1.6;
+/// ...and the route passes them there too, within this many locations, so naming them
+/// with it never puts them out of route order.
+pub(super) const SAME_PLACE: usize = 4;
 /// A lamp overhead is walked under when the route passes this close (m) to its footprint.
 const UNDER_M: f32 = 0.3;
 /// Landmarks this close together (route locations) and alike are counted as one ("two
@@ -40,15 +42,16 @@ pub(super) fn add(scene: &Scene, path: &PathSample, legs: &mut [Leg]) {
         let reach = if look.overhead { UNDER_M } else { LANDMARK_M };
         if let Some(i) = closest_pass(&path.locations, &o.aabb, reach) {
             let mut l = landmark(path, i, &o.aabb, look.clone());
-            l.spot = spot(house, o.room, &o.aabb, look);
-            l.rel = relation(scene, o, path.locations[i]);
+            let here = |a: &Aabb| passed_here(path, i, a);
+            l.spot = spot(house, o.room, &o.aabb, look, &here);
+            l.rel = relation(scene, o, &here);
             passed.push((l, o.room, o.class));
         }
     }
     for w in &house.windows {
         if let Some(i) = closest_pass(&path.locations, &w.aabb, LANDMARK_M) {
             let mut l = landmark(path, i, &w.aabb, look_of_window(w));
-            l.rel = curtains(scene, &w.aabb, path.locations[i]);
+            l.rel = curtains(scene, &w.aabb, &|a: &Aabb| passed_here(path, i, a));
             passed.push((l, w.room, Class::WINDOW));
         }
     }
@@ -62,6 +65,12 @@ pub(super) fn add(scene: &Scene, path: &PathSample, legs: &mut [Leg]) {
             push_alike(&mut legs[k].events, l);
         }
     }
+}
+
+/// Whether a thing beside the landmark passed at route location `i` is passed there too:
+/// within [`RELATED_M`] of that location and nearest the route within [`SAME_PLACE`] of it.
+fn passed_here(path: &PathSample, i: usize, a: &Aabb) -> bool {
+    floor_distance(a, path.locations[i]) < RELATED_M && passed_at(&path.locations, a, i, SAME_PLACE)
 }
 
 fn landmark(path: &PathSample, i: usize, aabb: &Aabb, look: Look) -> Landmark {
@@ -103,8 +112,14 @@ fn push_alike(events: &mut Vec<Event>, l: Landmark) {
 }
 
 /// Where in its room a box stands: in a corner (against two walls), in the middle (far from
-/// all), or by a window of the room.
-pub(super) fn spot(house: &House, room: usize, aabb: &Aabb, look: &Look) -> Option<Spot> {
+/// all), by a window of the room for which `seen` holds, or against one wall.
+pub(super) fn spot(
+    house: &House,
+    room: usize,
+    aabb: &Aabb,
+    look: &Look,
+    seen: &dyn Fn(&Aabb) -> bool,
+) -> Option<Spot> {
     let r = &house.rooms.get(room)?.rect;
     let gaps = wall_gaps(r, aabb);
     let near = |g: f32| g < 0.3;
@@ -119,7 +134,7 @@ pub(super) fn spot(house: &House, room: usize, aabb: &Aabb, look: &Look) -> Opti
     let by_window = house
         .windows
         .iter()
-        .any(|w| w.room == room && gap_2d(&w.aabb, aabb) < 0.4);
+        .any(|w| w.room == room && gap_2d(&w.aabb, aabb) < 0.4 && seen(&w.aabb));
     if by_window {
         return Some(Spot::ByWindow);
     }
@@ -143,12 +158,14 @@ fn holds_centre(x: &Aabb, o: &Aabb, pad: f32) -> bool {
     c.x >= x.min.x - pad && c.x <= x.max.x + pad && c.z >= x.min.z - pad && c.z <= x.max.z + pad
 }
 
-/// What `o` stands on, hangs above, has around or on it, of the things within
-/// [`RELATED_M`] of the route location `from`.
-pub(super) fn relation(scene: &Scene, o: &Object, from: Vec3) -> Option<Relation> {
-    let near = |x: &Object| {
-        x.instance != o.instance && x.room == o.room && floor_distance(&x.aabb, from) < RELATED_M
-    };
+/// What `o` stands on, hangs above, has around or on it, of the things for which `here`
+/// holds (passed where `o` is).
+pub(super) fn relation(
+    scene: &Scene,
+    o: &Object,
+    here: &dyn Fn(&Aabb) -> bool,
+) -> Option<Relation> {
+    let near = |x: &Object| x.instance != o.instance && x.room == o.room && here(&x.aabb);
     let named = || scene.named.iter().filter(move |(x, _)| near(x));
     let on_top_of =
         |x: &Aabb, y: &Aabb| (x.max.y - y.min.y).abs() < 0.05 && holds_centre(x, y, 0.0);
@@ -248,14 +265,14 @@ fn held(house: &House, o: &Object, near: &dyn Fn(&Object) -> bool) -> Option<Hel
     })
 }
 
-/// The curtains beside a window within [`RELATED_M`] of `from`, said as "the window with the
-/// blue curtains".
-fn curtains(scene: &Scene, window: &Aabb, from: Vec3) -> Option<Relation> {
+/// The curtains beside a window for which `here` holds, said as "the window with the blue
+/// curtains".
+fn curtains(scene: &Scene, window: &Aabb, here: &dyn Fn(&Aabb) -> bool) -> Option<Relation> {
     let beside: Vec<&Look> = scene
         .named
         .iter()
         .filter(|(x, _)| x.class == Class::CURTAIN && gap_2d(&x.aabb, window) < 0.5)
-        .filter(|(x, _)| floor_distance(&x.aabb, from) < RELATED_M)
+        .filter(|(x, _)| here(&x.aabb))
         .map(|(_, l)| l)
         .collect();
     beside

@@ -1,7 +1,7 @@
 //! The route room by room: the legs, their turns and the doorways between them.
 
-use super::geom::{floor_distance, near_short_end, nearest_index, travel_at, Side};
-use super::landmarks::{only_as_part, RELATED_M};
+use super::geom::{floor_distance, near_short_end, nearest_index, passed_at, travel_at, Side};
+use super::landmarks::{only_as_part, RELATED_M, SAME_PLACE};
 use super::{Event, Exit, Leg, Scene, TurnFact};
 use crate::speaker::look::{colour_name, Look};
 use crate::speaker::phrases;
@@ -280,7 +280,7 @@ fn exit(scene: &Scene, leg: &Leg, next: &Leg, entry: Option<usize>, locs: &[Vec3
             .all(|d| d.center.distance(start) > door.center.distance(start)),
         only: others.is_empty() && entry.is_some(),
         across: entry.is_some_and(|e| across(house, leg.room_id, &house.doors[e], door)),
-        next_to: next_to_door(scene, leg, door, locs[judge]),
+        next_to: next_to_door(scene, leg, door, locs, next.first),
         index: next.first,
     })
 }
@@ -301,16 +301,19 @@ fn across(house: &House, room: usize, a: &Door, b: &Door) -> bool {
     wa != wb && wa / 2 == wb / 2
 }
 
-/// A named thing standing on the floor within reach of the doorway and of the route where it
-/// approaches it.
-fn next_to_door(scene: &Scene, leg: &Leg, door: &Door, from: Vec3) -> Option<Look> {
+/// A named thing standing on the floor within reach of the doorway, that the route passes
+/// where it goes through the doorway (location `at`).
+fn next_to_door(scene: &Scene, leg: &Leg, door: &Door, locs: &[Vec3], at: usize) -> Option<Look> {
+    let from = locs[at];
     scene
         .named
         .iter()
         .filter(|(o, l)| o.room == leg.room_id && !l.on_wall && o.aabb.min.y < 0.05)
         .filter(|(o, _)| !only_as_part(o.class))
         .filter(|(o, _)| {
-            floor_distance(&o.aabb, door.center) < 0.8 && floor_distance(&o.aabb, from) < RELATED_M
+            floor_distance(&o.aabb, door.center) < 0.8
+                && floor_distance(&o.aabb, from) < RELATED_M
+                && passed_at(locs, &o.aabb, at, SAME_PLACE)
         })
         .min_by(|a, b| {
             floor_distance(&a.0.aabb, door.center)
