@@ -4,12 +4,14 @@
 //! left. Take the second door on your right into the hallway, walk past the tall green plant
 //! and stop next to the white sink in the bathroom.").
 //!
-//! Everything said is measured from the house and the route ([`facts`]): names fit an object's
-//! class, room and measurements, colours come from its solids, sides from the route's heading
-//! where it passes. How it is said is drawn from tables of phrasings ([`phrases`]) at a detail
-//! level drawn per instruction ([`compose`]), so one path gets several different instructions
-//! and their lengths spread as R2R's do. Every word is in the VLN-CE R2R vocabulary (a test
-//! tokenises every table entry and many instructions).
+//! Everything said is measured from the house and the route (`facts`): names fit an object's
+//! class, room and measurements (`look`), colours come from its solids, sides from the route's
+//! heading where it passes. How it is said is drawn from tables of phrasings (`phrases`,
+//! `turn`): `compose` drafts each instruction at several detail levels and keeps one near a
+//! length drawn like R2R's, so one path gets several different instructions and their lengths
+//! spread as R2R's do. Every word is in the VLN-CE R2R vocabulary (a test tokenises every table
+//! entry and many instructions); `tests/speaker_truth.rs` checks, reading the words alone, that
+//! what an instruction names lies along its route in the order named.
 
 mod compose;
 mod facts;

@@ -107,3 +107,45 @@ fn instructions_of_one_path_vary_in_wording_and_length() {
         assert!(hi - lo >= 5, "{lengths:?}");
     }
 }
+
+/// The words the composer writes between table entries ("with the", "after them", "is"), read
+/// from the string literals of its source, are in the R2R vocabulary too.
+#[test]
+fn every_word_the_composer_writes_itself_is_in_the_vocabulary() {
+    let vocab = vocab();
+    let sources = [
+        include_str!("compose/mod.rs"),
+        include_str!("compose/legs.rs"),
+        include_str!("compose/doors.rs"),
+        include_str!("compose/stop.rs"),
+        include_str!("compose/words.rs"),
+    ];
+    let mut checked = 0;
+    for line in sources.iter().flat_map(|s| s.lines()) {
+        if line.trim_start().starts_with("//") {
+            continue;
+        }
+        // Every other piece between quotes is inside a literal.
+        for literal in line.split('"').skip(1).step_by(2) {
+            let mut text = String::new();
+            let mut depth = 0;
+            for c in literal.chars() {
+                match c {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    _ if depth == 0 => text.push(c),
+                    _ => {}
+                }
+            }
+            for w in sasra_data::tokenize(&text) {
+                assert_ne!(
+                    vocab.index_of(&w),
+                    sasra_data::UNK_INDEX,
+                    "{w:?} in {literal:?}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50, "{checked} words");
+}

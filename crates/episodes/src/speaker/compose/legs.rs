@@ -13,6 +13,9 @@ const TURN_AT_LANDMARK: usize = 6;
 /// A turn this close before the doorway (route locations) is said with it ("turn left into
 /// the kitchen").
 const TURN_AT_DOOR: usize = 8;
+/// A second turn the same way this close after the first (route locations) is said with it
+/// ("turn left twice").
+const TURN_AGAIN: usize = 6;
 
 impl Writer<'_> {
     pub(super) fn turn_words(&mut self, t: &TurnFact) -> String {
@@ -283,9 +286,13 @@ impl Writer<'_> {
                         .last_turn
                         .is_some_and(|(l, since)| l == t.turn && !since)
                         && t.index < 6;
+                    // The same turn again right after ("turn left twice").
                     let twice = match leg.events.get(i + 1) {
                         Some(Event::Turn(u)) => {
-                            u.turn == t.turn && !t.turn.is_slight() && t.turn != Turn::Around
+                            u.turn == t.turn
+                                && u.index <= t.index + TURN_AGAIN
+                                && !t.turn.is_slight()
+                                && t.turn != Turn::Around
                         }
                         _ => false,
                     };
@@ -294,8 +301,13 @@ impl Writer<'_> {
                         let n = self.pick(TWICE);
                         self.clause(format!("{p} {n}"));
                         i += 1;
+                        self.said_at = leg.events[i].index();
                     } else if say && !repeat {
                         self.say_turn(t, leg);
+                    } else {
+                        // Distances said later run from here: a walk "forward about four
+                        // metres" never hides a turn.
+                        self.said_at = t.index;
                     }
                 }
                 Event::Pass(l) => {
@@ -326,7 +338,7 @@ impl Writer<'_> {
                     && !t.turn.is_slight()
                     && self.rng.chance(0.4) =>
             {
-                self.turn_at(l, t, leg);
+                self.turn_at(l, t);
                 1
             }
             Some(Event::Pass(m)) if self.chance(0.0, 0.3) => {
@@ -347,7 +359,7 @@ impl Writer<'_> {
     }
 
     /// "turn left after the couch", "after passing the couch, turn left".
-    fn turn_at(&mut self, l: &Landmark, t: &TurnFact, leg: &Leg) {
+    fn turn_at(&mut self, l: &Landmark, t: &TurnFact) {
         let lm = self.landmark(l, true);
         self.landmarks_said += 1;
         let p = self.turn_words(t);
@@ -366,7 +378,6 @@ impl Writer<'_> {
             }
             _ => self.clause(format!("{p} after {lm}")),
         }
-        let _ = leg;
     }
 
     /// One way of saying the route passes a landmark.

@@ -132,17 +132,21 @@ pub(super) fn goal(scene: &Scene, path: &PathSample) -> Goal {
     }
 }
 
-/// How many other objects of the goal's class the route passes (within [`LANDMARK_M`]) before
-/// it passes the goal object.
+/// How many other objects called what the goal is called the route passes (within
+/// [`LANDMARK_M`]) before it passes the goal object.
 fn passed_alike(scene: &Scene, path: &PathSample, goal: &Object) -> usize {
     let locs = &path.locations;
-    let Some(at) = closest_pass(locs, &goal.aabb, LANDMARK_M) else {
+    let (Some(at), Some(names)) = (
+        closest_pass(locs, &goal.aabb, LANDMARK_M),
+        scene.look(goal.instance).map(|l| l.names),
+    ) else {
         return 0;
     };
+    // Called by the same names: a kettle is not the second fridge.
     scene
         .named
         .iter()
-        .filter(|(o, _)| o.class == goal.class && o.instance != goal.instance)
+        .filter(|(o, l)| l.names == names && o.instance != goal.instance)
         .filter_map(|(o, _)| closest_pass(locs, &o.aabb, LANDMARK_M))
         .filter(|i| *i < at)
         .count()

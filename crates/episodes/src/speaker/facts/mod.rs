@@ -182,8 +182,8 @@ pub(super) struct Goal {
     pub head_of_bed: bool,
     /// The stopping point is far from every wall.
     pub middle: bool,
-    /// Objects of the goal's class the route passes before it ("stop at the second
-    /// picture").
+    /// Objects called what the goal is called that the route passes before it ("stop at the
+    /// second picture").
     pub passed_alike: usize,
 }
 
