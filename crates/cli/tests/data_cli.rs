@@ -35,8 +35,18 @@ fn stats_of_the_real_val_unseen_are_the_published_ones() {
         [&a["stop"], &a["forward"], &a["left"], &a["right"]],
         [1839, 66285, 19656, 17679]
     );
+    // Counted with Python from the same file.
+    assert_eq!(s["distinct_words"], 1078);
+    assert!((s["instruction_words"]["std"].as_f64().unwrap() - 11.468).abs() < 0.001);
     let table = sasra(&["data", "stats", f.to_str().unwrap()]);
     assert!(table.contains("8.90 ± 2.67"), "{table}");
+    assert!(table.contains("26.6 ± 11.5"), "{table}");
+    assert!(table.contains("5 .. 119"), "{table}");
+    let distinct = table.lines().find(|l| l.starts_with("distinct words"));
+    assert!(
+        distinct.is_some_and(|l| l.trim_end().ends_with("1078")),
+        "{table}"
+    );
 }
 
 #[test]

@@ -67,6 +67,8 @@ pub struct SplitStats {
     pub known_token_fraction: f64,
     /// Distinct vocabulary words the instructions use, over the vocabulary's size.
     pub vocab_used_fraction: f64,
+    /// Distinct vocabulary words (tokens other than PAD and UNK) the instructions use.
+    pub distinct_words: usize,
     /// The expert's actions, when the ground truth is at hand.
     pub expert_actions: Option<ActionStats>,
 }
@@ -88,7 +90,8 @@ pub fn split_stats(dataset: &Dataset, ground_truth: Option<&GroundTruthMap>) -> 
         .iter()
         .map(|e| e.instruction.instruction_text.split_whitespace().count() as f64)
         .collect();
-    let (known, used) = token_coverage(dataset);
+    let (known, distinct) = token_coverage(dataset);
+    let vocab = dataset.instruction_vocab.word_list.len().max(1);
     SplitStats {
         episodes: eps.len(),
         scenes: scenes.len(),
@@ -97,12 +100,14 @@ pub fn split_stats(dataset: &Dataset, ground_truth: Option<&GroundTruthMap>) -> 
         reference_path_points: Summary::of(&points),
         instruction_words: Summary::of(&words),
         known_token_fraction: known,
-        vocab_used_fraction: used,
+        vocab_used_fraction: distinct as f64 / vocab as f64,
+        distinct_words: distinct,
         expert_actions: ground_truth.and_then(action_stats),
     }
 }
 
-fn token_coverage(dataset: &Dataset) -> (f64, f64) {
+/// The fraction of tokens that are known words, and how many distinct known words there are.
+fn token_coverage(dataset: &Dataset) -> (f64, usize) {
     let (mut tokens, mut unknown) = (0usize, 0usize);
     let mut used = BTreeSet::new();
     for e in &dataset.episodes {
@@ -118,13 +123,12 @@ fn token_coverage(dataset: &Dataset) -> (f64, f64) {
             }
         }
     }
-    let vocab = dataset.instruction_vocab.word_list.len().max(1);
     let known = if tokens == 0 {
         0.0
     } else {
         (tokens - unknown) as f64 / tokens as f64
     };
-    (known, used.len() as f64 / vocab as f64)
+    (known, used.len())
 }
 
 fn action_stats(gt: &GroundTruthMap) -> Option<ActionStats> {
@@ -142,4 +146,48 @@ fn action_stats(gt: &GroundTruthMap) -> Option<ActionStats> {
         left: count(crate::ACTION_TURN_LEFT),
         right: count(crate::ACTION_TURN_RIGHT),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Episode, Instruction, Vocab};
+
+    fn episode(id: u64, text: &str, vocab: &Vocab) -> Episode {
+        Episode {
+            episode_id: id,
+            trajectory_id: id,
+            scene_id: "s".into(),
+            start_position: [0.0; 3],
+            start_rotation: [0.0, 0.0, 0.0, 1.0],
+            info: None,
+            goals: None,
+            instruction: Instruction {
+                instruction_text: text.into(),
+                instruction_tokens: vocab.tokenize(text),
+            },
+            reference_path: None,
+        }
+    }
+
+    /// "go left." and "go go right now." use go, left, right and "." (now is not a word of the
+    /// vocabulary): four distinct words, of lengths 2 and 4 words.
+    #[test]
+    fn distinct_words_and_lengths_are_counted() {
+        let words = ["<pad>", "<unk>", "go", "left", "right", ".", "back"];
+        let vocab = Vocab::new(words.map(String::from).to_vec()).unwrap();
+        let dataset = Dataset {
+            episodes: vec![
+                episode(1, "go left.", &vocab),
+                episode(2, "go go right now.", &vocab),
+            ],
+            instruction_vocab: vocab,
+        };
+        let s = split_stats(&dataset, None);
+        assert_eq!(s.distinct_words, 4);
+        assert!((s.vocab_used_fraction - 4.0 / 7.0).abs() < 1e-12);
+        let w = s.instruction_words.unwrap();
+        assert_eq!((w.mean, w.std, w.min, w.max), (3.0, 1.0, 2.0, 4.0));
+        assert!((s.known_token_fraction - 7.0 / 8.0).abs() < 1e-12);
+    }
 }

@@ -117,6 +117,10 @@ fn val_unseen_matches_the_readme() {
     assert!((s.geodesic_distance_m.unwrap().mean - 8.90).abs() < 0.005);
     assert!((s.reference_path_points.unwrap().mean - 5.9).abs() < 0.05);
     assert!((s.instruction_words.unwrap().mean - 26.6).abs() < 0.05);
+    // Counted with Python from the same file: 1,078 distinct token ids other than PAD and
+    // UNK; numpy's std of the whitespace word counts, 11.468.
+    assert_eq!(s.distinct_words, 1_078);
+    assert!((s.instruction_words.unwrap().std - 11.468).abs() < 0.001);
     let a = s.expert_actions.unwrap();
     assert!((a.per_episode.mean - 57.3).abs() < 0.05);
     assert_eq!(

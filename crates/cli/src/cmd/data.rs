@@ -69,7 +69,13 @@ fn mean_sd(s: Option<Summary>, digits: usize) -> String {
 }
 
 fn range(s: Option<Summary>) -> String {
-    s.map_or("-".into(), |s| format!("{:.2} .. {:.2}", s.min, s.max))
+    range_of(s, 2)
+}
+
+fn range_of(s: Option<Summary>, digits: usize) -> String {
+    s.map_or("-".into(), |s| {
+        format!("{:.d$} .. {:.d$}", s.min, s.max, d = digits)
+    })
 }
 
 fn rows(s: &SplitStats) -> Vec<(&'static str, String)> {
@@ -88,6 +94,7 @@ fn rows(s: &SplitStats) -> Vec<(&'static str, String)> {
         ("  range", range(s.geodesic_distance_m)),
         ("reference-path points", mean_sd(s.reference_path_points, 1)),
         ("instruction words", mean_sd(s.instruction_words, 1)),
+        ("  range", range_of(s.instruction_words, 0)),
         (
             "expert actions / episode",
             mean_sd(a.map(|a| a.per_episode), 1),
@@ -104,6 +111,7 @@ fn rows(s: &SplitStats) -> Vec<(&'static str, String)> {
             "vocabulary used",
             format!("{:.1}%", 100.0 * s.vocab_used_fraction),
         ),
+        ("distinct words", s.distinct_words.to_string()),
     ]
 }
 
