@@ -313,6 +313,15 @@ impl Run {
             b.save(&backbones_file)?;
             b
         };
+        let run_file = dir.join(RUN_FILE);
+        let stored = match run_file.is_file() {
+            true => Some(read_json::<serde_json::Value>(&run_file)?),
+            false => None,
+        };
+        let recorded_shards = stored
+            .as_ref()
+            .and_then(|v| v.get("shards")?.as_u64())
+            .map(|n| n as usize);
         let cfg = RunConfig {
             model: model_cfg,
             map: opts.map.clone(),
@@ -325,7 +334,7 @@ impl Run {
             start_checkpoint: opts.start_checkpoint.as_deref().map(hash).transpose()?,
             shards: opts
                 .shards
-                .or_else(|| recorded_shards(&dir.join(RUN_FILE)))
+                .or(recorded_shards)
                 .unwrap_or_else(sasra_model::train::default_shards),
         };
         if cfg.shards == 0 {
@@ -334,13 +343,10 @@ impl Run {
                 problem: "must be at least 1".into(),
             });
         }
-        let run_file = dir.join(RUN_FILE);
         let cfg_json = to_json(&cfg);
-        if run_file.is_file() {
-            let stored = read_json::<serde_json::Value>(&run_file)?;
-            check_same(&run_file, "run", &stored, &cfg_json)?;
-        } else {
-            write_atomic(&run_file, &pretty(&cfg_json))?;
+        match &stored {
+            Some(stored) => check_same(&run_file, "run", stored, &cfg_json)?,
+            None => write_atomic(&run_file, &pretty(&cfg_json))?,
         }
         let store_identity = serde_json::json!({
             "model": cfg.model, "map": cfg.map, "env": cfg.env, "seed": cfg.seed,
@@ -1062,11 +1068,4 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProtocolError> {
             source: std::io::Error::other(other.to_string()),
         },
     })
-}
-
-/// The shard count an existing run recorded in its `run.json`, if it has one.
-fn recorded_shards(run_file: &Path) -> Option<usize> {
-    let text = std::fs::read(run_file).ok()?;
-    let v: serde_json::Value = serde_json::from_slice(&text).ok()?;
-    v.get("shards")?.as_u64().map(|n| n as usize)
 }
