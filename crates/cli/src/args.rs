@@ -111,6 +111,12 @@ pub struct ReproduceArgs {
     /// and train every model with them; random: the frozen random encoders of each seed.
     #[arg(long, value_enum, default_value_t = EncodersArg::Pretrained)]
     pub encoders: EncodersArg,
+    /// Train and evaluate only these models, in this order (comma separated: sasra, seq2seq,
+    /// cma, seq2seq-sm, cma-sm, sasra-no-sm, sasra-no-had, sasra-dir); the blind agents always.
+    /// The tables need every model, so such a run stops after its parts and says what is left:
+    /// the same command without --arms resumes the directory and completes it.
+    #[arg(long, value_delimiter = ',')]
+    pub arms: Vec<String>,
 }
 
 /// Which axis of a mesh file points up.
@@ -602,6 +608,11 @@ pub struct BenchArgs {
     /// --threads' pool.
     #[arg(long)]
     pub shards: Option<usize>,
+    /// Steps per benchmark episode (train only). SASRA's decoder attends over its history, so
+    /// its cost per step grows with the episode: R2R-CE's reference paths average about 55
+    /// steps, our benchmark's default is 20.
+    #[arg(long, default_value_t = sasra_model::bench::BENCH_STEPS)]
+    pub steps: usize,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

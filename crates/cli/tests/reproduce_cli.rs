@@ -44,6 +44,41 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
         "the blind agents' evaluations come before the first training run"
     );
 
+    // Some models only (the direction-aware control), resuming the killed directory: their
+    // parts and the blind agents', no tables, and the models left named.
+    let err = sasra_fails(&[
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--out",
+        &out_s,
+        "--arms",
+        "sasra,nope",
+    ]);
+    assert!(
+        err.contains("--arms: unknown model `nope`") && err.contains("sasra-dir"),
+        "{err}"
+    );
+    let some = sasra(&[
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--out",
+        &out_s,
+        "--arms",
+        "sasra-dir",
+    ]);
+    assert!(
+        some.contains("the tables need sasra, seq2seq,") && some.contains("without --arms"),
+        "{some}"
+    );
+    assert!(!out.join("table1.md").exists());
+    assert!(out
+        .join("eval/sasra-dir/tf/seed_0/val_unseen/stats.json")
+        .is_file());
+    assert!(!out.join("eval/seq2seq").exists());
+
+    // The whole plan completes the directory.
     let stdout = sasra(&args);
     assert!(
         stdout.contains("# Table 1, smoke scale, pretrained encoders"),

@@ -11,7 +11,7 @@ use crate::{backend, Backbones, ModelConfig, ModelError, ModelKind, Preset, Spli
 
 /// Episodes per training iteration in the benchmark.
 pub const BENCH_EPISODES: usize = 8;
-/// Steps per episode in the benchmark.
+/// Steps per episode in the benchmark, unless asked for another length.
 pub const BENCH_STEPS: usize = 20;
 
 /// What `bench_train` measured.
@@ -21,7 +21,7 @@ pub struct BenchReport {
     pub kind: String,
     /// Preset name.
     pub preset: String,
-    /// Median seconds of one training iteration (8 episodes x 20 steps: backbones without
+    /// Median seconds of one training iteration (8 episodes x `steps` steps: backbones without
     /// gradients + forward + loss + backward + Adam step), after a warm-up.
     pub iteration_s: f64,
     /// Median milliseconds of one batch-1 inference step (backbones + model step).
@@ -72,19 +72,28 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// [`bench_train_kind`] for SASRA, with the default [`crate::train::SHARDS`].
+/// [`bench_train_kind`] for SASRA, with the default [`crate::train::SHARDS`] and
+/// [`BENCH_STEPS`].
 pub fn bench_train(preset: Preset) -> Result<BenchReport, ModelError> {
-    bench_train_kind(ModelKind::Sasra, preset, crate::train::SHARDS)
+    bench_train_kind(ModelKind::Sasra, preset, crate::train::SHARDS, BENCH_STEPS)
 }
 
 /// Benchmarks one model kind at a preset on the CPU (Flex) backend (after
 /// [`backend::tune_allocator`], as the `sasra` binary runs), its training step cut into
-/// `shards` parts.
+/// `shards` parts, on episodes of `steps` steps (SASRA's decoder attends over its history, so
+/// its cost per step grows with the episode; R2R-CE's episodes average about 55 steps).
 pub fn bench_train_kind(
     kind: ModelKind,
     preset: Preset,
     shards: usize,
+    steps: usize,
 ) -> Result<BenchReport, ModelError> {
+    if steps < 2 {
+        return Err(ModelError::Input {
+            field: "steps",
+            message: format!("benchmark episodes of {steps} steps: expected at least 2"),
+        });
+    }
     backend::tune_allocator();
     let cfg = ModelConfig::preset(kind, None, preset)?;
     let cpu = backend::cpu();
@@ -95,17 +104,15 @@ pub fn bench_train_kind(
     };
     let mut trainer = Trainer::new(&cfg, tcfg, &backend::train_device(), 2)?;
     let mut rng = SplitMix64::new(3);
-    let frames = random_frames(&cfg, BENCH_EPISODES * BENCH_STEPS, &mut rng);
+    let frames = random_frames(&cfg, BENCH_EPISODES * steps, &mut rng);
     let episodes_input: Vec<(Vec<u32>, Vec<u8>, Vec<u8>)> = (0..BENCH_EPISODES)
         .map(|_| {
             let ins = (0..60)
                 .map(|_| 2 + (rng.next_u64() % (cfg.vocab_size as u64 - 2)) as u32)
                 .collect();
-            let expert: Vec<u8> = (0..BENCH_STEPS)
-                .map(|_| (rng.next_u64() % 4) as u8)
-                .collect();
+            let expert: Vec<u8> = (0..steps).map(|_| (rng.next_u64() % 4) as u8).collect();
             let prev = std::iter::once(0)
-                .chain(expert.iter().take(BENCH_STEPS - 1).map(|a| a + 1))
+                .chain(expert.iter().take(steps - 1).map(|a| a + 1))
                 .collect();
             (ins, prev, expert)
         })
@@ -114,7 +121,7 @@ pub fn bench_train_kind(
         let start = Instant::now();
         let mut episodes = Vec::with_capacity(BENCH_EPISODES);
         for (e, (ins, prev, expert)) in episodes_input.iter().enumerate() {
-            let obs: Vec<StepObs> = frames[e * BENCH_STEPS..(e + 1) * BENCH_STEPS]
+            let obs: Vec<StepObs> = frames[e * steps..(e + 1) * steps]
                 .iter()
                 .map(|(r, d, m)| StepObs {
                     rgb: r,
@@ -143,7 +150,7 @@ pub fn bench_train_kind(
     let model = trainer.inference_model();
     let mut state = model.begin(&[&episodes_input[0].0])?;
     let mut step_times = Vec::new();
-    for (s, (r, d, m)) in frames.iter().take(BENCH_STEPS).enumerate() {
+    for (s, (r, d, m)) in frames.iter().take(steps).enumerate() {
         let start = Instant::now();
         let feats = backbones.encode_frames(&[StepObs {
             rgb: r,
@@ -162,7 +169,7 @@ pub fn bench_train_kind(
         step_ms: median(step_times),
         params: model.num_trainable_params(),
         episodes: BENCH_EPISODES,
-        steps: BENCH_STEPS,
+        steps,
         map_tokens: cfg.map_tokens(),
         shards,
     })

@@ -20,7 +20,12 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let cfg = super::train::model_config(&a.model, None, a.preset)?;
         let r = pool.install(|| {
             let shards = a.shards.unwrap_or_else(sasra_model::train::default_shards);
-            sasra_model::bench_train_kind(cfg.kind, super::train::model_preset(a.preset), shards)
+            sasra_model::bench_train_kind(
+                cfg.kind,
+                super::train::model_preset(a.preset),
+                shards,
+                a.steps,
+            )
         })?;
         say!("{}", r.to_json_line());
         return Ok(());

@@ -42,11 +42,13 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
     if seeds == 0 {
         bail!("--seeds 0: expected at least 1");
     }
+    let arms = chosen_arms(&a.arms)?;
     let x = Experiment {
         cfg,
         seeds: (0..seeds as u64).collect(),
         out: a.out.clone(),
         pretrained: a.encoders == EncodersArg::Pretrained,
+        arms,
     };
     x.check_identity()?;
     let started = Instant::now();
@@ -61,6 +63,21 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
         x.unit(unit)
             .with_context(|| format!("reproduce: {}", unit.describe()))?;
         tracker.end(i, t.elapsed().as_secs_f64());
+    }
+    if x.arms.len() < ARMS.len() {
+        let left: Vec<&str> = ARMS
+            .iter()
+            .filter(|arm| !x.arms.iter().any(|a| a.key == arm.key))
+            .map(|arm| arm.key)
+            .collect();
+        say!(
+            "reproduce: the parts of {} are done in {} ({:.0} s); the tables need {} too: run the same command without --arms to complete them",
+            x.arms.iter().map(|a| a.key).collect::<Vec<_>>().join(", "),
+            x.out.display(),
+            started.elapsed().as_secs_f64(),
+            left.join(", ")
+        );
+        return Ok(());
     }
     let report = x.report()?;
     x.curves()?;
@@ -85,6 +102,27 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The arms `--arms` names, in its order (every arm of the plan when it names none).
+fn chosen_arms(keys: &[String]) -> Result<Vec<&'static Arm>> {
+    if keys.is_empty() {
+        return Ok(ARMS.iter().collect());
+    }
+    let mut out: Vec<&'static Arm> = Vec::new();
+    for key in keys {
+        let Some(arm) = plan::arm(key) else {
+            bail!(
+                "--arms: unknown model `{key}` (expected some of: {})",
+                ARMS.iter().map(|a| a.key).collect::<Vec<_>>().join(", ")
+            );
+        };
+        if out.iter().any(|a| a.key == arm.key) {
+            bail!("--arms: `{key}` is named twice");
+        }
+        out.push(arm);
+    }
+    Ok(out)
 }
 
 /// One part of the experiment.
@@ -130,6 +168,8 @@ struct Experiment {
     out: PathBuf,
     /// Every model trains with the encoders of `pretrain/` (else its seed's random ones).
     pretrained: bool,
+    /// The models trained and evaluated, in order (`--arms`, else every arm of the plan).
+    arms: Vec<&'static Arm>,
 }
 
 impl Experiment {
@@ -326,7 +366,7 @@ impl Experiment {
                     out.push(Unit::Eval { agent, seed, split });
                 }
             }
-            for arm in &ARMS {
+            for &arm in &self.arms {
                 let phases: &[Phase] = if arm.dagger {
                     &[Phase::Tf, Phase::Dagger]
                 } else {
