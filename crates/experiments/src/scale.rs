@@ -164,10 +164,10 @@ impl Scale {
                     batch_size: 32,
                     lr: 1e-3,
                 },
-                wall_time: "not measured; projected at months on 2 cores (a quick-preset epoch over the \
-                            10,819 training episodes takes about 2.8 hours, the paper preset several \
-                            times that, and the protocol runs up to 32 epochs for each of 12 agents \
-                            and 3 seeds)",
+                wall_time: "not run; projected at about 200 days per seed on 2 cores (from the \
+                            measured training step at 55 steps per episode: one SASRA epoch over \
+                            the 10,819 training episodes takes about 26 hours, and the protocol \
+                            runs up to 56 epoch-equivalents for each model)",
             },
         }
     }
