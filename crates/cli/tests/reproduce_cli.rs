@@ -46,28 +46,13 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
 
     // Some models only (the direction-aware control), resuming the killed directory: their
     // parts and the blind agents', no tables, and the models left named.
-    let err = sasra_fails(&[
-        "reproduce",
-        "--scale",
-        "smoke",
-        "--out",
-        &out_s,
-        "--arms",
-        "sasra,nope",
-    ]);
+    let arms = |keys: &'static str| [&args[..], &["--arms", keys][..]].concat();
+    let err = sasra_fails(&arms("sasra,nope"));
     assert!(
         err.contains("--arms: unknown model `nope`") && err.contains("sasra-dir"),
         "{err}"
     );
-    let some = sasra(&[
-        "reproduce",
-        "--scale",
-        "smoke",
-        "--out",
-        &out_s,
-        "--arms",
-        "sasra-dir",
-    ]);
+    let some = sasra(&arms("sasra-dir"));
     assert!(
         some.contains("the tables need sasra, seq2seq,") && some.contains("without --arms"),
         "{some}"
