@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""A PyTorch twin of the SASRA model in crates/model (package sasra-model).
+"""A PyTorch twin of the SASRA model and the Seq2Seq / CMA baselines in crates/model (package
+sasra-model).
 
 Development tooling only: the product never runs Python, and no Rust test runs this script (the
 tests read the fixtures it writes and that are committed). It needs torch and numpy
@@ -16,6 +17,8 @@ The twin rebuilds, with PyTorch's own modules, exactly what crates/model/src bui
 - late fusion (token means concatenated, V_e = [mean(SLAM-T), mean(RGBD)]),
 - the hybrid action decoder (GRU over [V_e, embed(a_{t-1})], + sinusoidal PE of t, post-norm
   nn.TransformerDecoder with a causal mask and cross-attention to v, MLP linear-ReLU-linear),
+- Seq2Seq and CMA as VLN-CE builds them (Seq2SeqNet and CMANet of vlnce_baselines/models/,
+  written from VLN-CE's code with its sizes scaled by H; CMA with its progress monitor),
 - stepping with a key/value cache, the frozen SmallCnn backbones, the inflection-weighted loss,
   and the training step: Adam (eps 1e-5, burn's default) after clipping each parameter's
   gradient to L2 norm 1 separately (burn's GradientClipping::Norm is per parameter tensor).
@@ -39,7 +42,13 @@ Presets (tiny, quick, paper) carry the numbers of crates/model/src/config.rs. Us
         Rust's serde reads it), checkpoint.safetensors (the model, with burn-store's tensor
         names and burn's layouts: Linear weights [in, out]), backbones.safetensors, and
         cases.json (inputs and the expected output of every block, of stepping, of the training
-        forward, of the loss and of two training steps).
+        forward, of the loss and of two training steps); and the same for the baselines in
+        DIR/seq2seq and DIR/cma (`--kinds seq2seq,cma` writes only those): Seq2Seq and CMA
+        rebuilt from VLN-CE's modules (vlnce_baselines/models/seq2seq_policy.py,
+        cma_policy.py, encoders/), CMA with its progress monitor.
+
+    python3 tools/sasra_torch.py --params --preset quick --model cma
+        The parameter count of a model at a preset.
 """
 
 import argparse
@@ -62,6 +71,7 @@ PREV_ACTION_VOCAB = 5
 BENCH_EPISODES = 8
 BENCH_STEPS = 20
 LAYER_NORM_EPS = 1e-5
+PROGRESS_MONITOR_ALPHA = 1.0  # VLN-CE's MODEL.PROGRESS_MONITOR.alpha
 
 
 # --------------------------------------------------------------------------------------------
@@ -596,6 +606,349 @@ def random_frames(cfg, n, rng):
 
 
 # --------------------------------------------------------------------------------------------
+# The baselines (crates/model/src/baselines.rs), written after VLN-CE's modules.
+# --------------------------------------------------------------------------------------------
+
+CELLS = DEPTH_GRID * DEPTH_GRID
+
+
+def instruction_lengths(tokens):
+    """Tokens up to the last non-padding one, at least 1 (crates/model InstructionBatch)."""
+    lens = []
+    for row in tokens.tolist():
+        nz = [i for i, t in enumerate(row) if t != 0]
+        lens.append(max(nz[-1] + 1 if nz else 1, 1))
+    return torch.tensor(lens)
+
+
+class Seq2Seq(nn.Module):
+    """VLN-CE's Seq2SeqNet (vlnce_baselines/models/seq2seq_policy.py, `SEQ2SEQ.use_prev_action`
+    on), with VLN-CE's sizes scaled by H: the InstructionEncoder (models/encoders/
+    instruction_encoder.py: an LSTM over packed sequences, final state, H/4), the depth encoder's
+    `visual_fc` (flatten -> linear H/4 -> ReLU, encoders/resnet_encoders.py
+    VlnResnetDepthEncoder), the RGB encoder's `fc` on the globally pooled features (linear H/2
+    -> ReLU, TorchVisionResNet; our 7 x 7 features averaged), the state encoder GRU(H) over
+    [instruction, depth, rgb, embed(a_{t-1})] and the policy's linear head (ILPolicy's
+    CategoricalNet)."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        h, p = cfg["hidden"], cfg["prev_action_embed_dim"]
+        self.embedding = nn.Embedding(cfg["vocab_size"], cfg["word_embed_dim"])
+        self.instruction_lstm = nn.LSTM(cfg["word_embed_dim"], h // 4, batch_first=True)
+        self.depth_linear = nn.Linear(cfg["depth_channels"] * CELLS, h // 4)
+        self.rgb_linear = nn.Linear(cfg["rgb_channels"], h // 2)
+        self.prev_action = nn.Embedding(PREV_ACTION_VOCAB, p)
+        self.gru = nn.GRU(h // 4 + h // 4 + h // 2 + p, h, batch_first=True)
+        self.head = nn.Linear(h, cfg["num_actions"])
+
+    def encode_instruction(self, tokens):
+        packed = nn.utils.rnn.pack_padded_sequence(
+            self.embedding(tokens), instruction_lengths(tokens), batch_first=True,
+            enforce_sorted=False)
+        return self.instruction_lstm(packed)[1][0][0]
+
+    def step_once(self, ins, rgb, depth, prev, hidden):
+        """One step of N agents -> (logits [N, 4], hidden [1, N, H])."""
+        d = F.relu(self.depth_linear(depth.flatten(1)))
+        r = F.relu(self.rgb_linear(rgb.flatten(2).mean(2)))
+        x = torch.cat([ins, d, r, self.prev_action(prev)], 1)
+        out, hidden = self.gru(x[:, None], hidden)
+        return self.head(out[:, 0]), hidden
+
+    def begin(self, instructions):
+        tokens, _ = instruction_tensors(instructions)
+        return {"ins": self.encode_instruction(tokens), "hidden": None}
+
+    def step(self, state, rgb, depth, maps, prev_actions):
+        prev = torch.tensor(prev_actions, dtype=torch.long)
+        logits, state["hidden"] = self.step_once(state["ins"], rgb, depth, prev, state["hidden"])
+        return logits
+
+
+class Cma(nn.Module):
+    """VLN-CE's CMANet (vlnce_baselines/models/cma_policy.py) line by line, its sizes scaled by
+    H (RGB 256 = H/2, depth 128 = H/4, the bidirectional InstructionEncoder 2 x H/4, the spatial
+    embeddings 64 = H/8, at least 1)."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        h, p = cfg["hidden"], cfg["prev_action_embed_dim"]
+        self.key, self.rgb, self.depth = h // 2, h // 2, h // 4
+        sp, words = max(h // 8, 1), 2 * (h // 4)
+        rgb_c, depth_c = cfg["rgb_channels"] + sp, cfg["depth_channels"] + sp
+        # models/encoders/instruction_encoder.py (bidirectional, final_state_only = False).
+        self.embedding = nn.Embedding(cfg["vocab_size"], cfg["word_embed_dim"])
+        self.instruction_lstm = nn.LSTM(cfg["word_embed_dim"], h // 4, batch_first=True,
+                                        bidirectional=True)
+        # models/encoders/resnet_encoders.py, spatial_output=True: `spatial_embeddings`.
+        self.rgb_spatial = nn.Embedding(CELLS, sp)
+        self.depth_spatial = nn.Embedding(CELLS, sp)
+        # cma_policy.py: rgb_linear, depth_linear, rgb_kv, depth_kv, state_q, text_k, text_q,
+        # second_state_compress, the two state encoders (GRU), progress_monitor.
+        self.rgb_linear = nn.Linear(rgb_c, self.rgb)
+        self.depth_linear = nn.Linear(depth_c * CELLS, self.depth)
+        self.rgb_kv = nn.Conv1d(rgb_c, self.key + self.rgb, 1)
+        self.depth_kv = nn.Conv1d(depth_c, self.key + self.depth, 1)
+        self.prev_action = nn.Embedding(PREV_ACTION_VOCAB, p)
+        self.gru1 = nn.GRU(self.rgb + self.depth + p, h, batch_first=True)
+        self.state_q = nn.Linear(h, self.key)
+        self.text_k = nn.Conv1d(words, self.key, 1)
+        self.text_q = nn.Linear(words, self.key)
+        self.fuse = nn.Linear(h + words + self.rgb + self.depth + p, h)
+        self.gru2 = nn.GRU(h, h, batch_first=True)
+        self.head = nn.Linear(h, cfg["num_actions"])
+        self.progress_monitor = nn.Linear(h, 1) if cfg.get("progress_monitor") else None
+        self.scale = 1.0 / (self.key ** 0.5)
+
+    def encode_instruction(self, tokens):
+        """[N, 2 x H/4, L] as VLN-CE's InstructionEncoder returns it (zeros past each length)."""
+        packed = nn.utils.rnn.pack_padded_sequence(
+            self.embedding(tokens), instruction_lengths(tokens), batch_first=True,
+            enforce_sorted=False)
+        out = nn.utils.rnn.pad_packed_sequence(self.instruction_lstm(packed)[0], batch_first=True,
+                                               total_length=tokens.shape[1])[0]
+        return out.permute(0, 2, 1)
+
+    @staticmethod
+    def with_spatial(x, table):
+        """TorchVisionResNet / VlnResnetDepthEncoder.forward with spatial_output: the table
+        [16, sp] viewed as [sp, 4, 4] and concatenated to the channels."""
+        b, _, hh, ww = x.shape
+        spatial = table(torch.arange(0, table.num_embeddings, dtype=torch.long))
+        spatial = spatial.view(1, -1, hh, ww).expand(b, table.embedding_dim, hh, ww)
+        return torch.cat([x, spatial], 1)
+
+    def _attn(self, q, k, v, mask=None):
+        logits = torch.einsum("nc, nci -> ni", q, k)
+        if mask is not None:
+            logits = logits - mask.float() * 1e8
+        attn = F.softmax(logits * self.scale, dim=1)
+        return torch.einsum("ni, nci -> nc", attn, v)
+
+    def step_once(self, instruction_embedding, rgb, depth, prev, hidden):
+        """CMANet.forward for one step of N agents: rgb [N, C_r, 7, 7], depth [N, C_d, 4, 4],
+        prev [N] (0 = start, 1 + a) -> (logits [N, 4], hidden (h1, h2), GRU2's output)."""
+        rgb = F.adaptive_avg_pool2d(rgb, (DEPTH_GRID, DEPTH_GRID))  # SpatialAvgPool
+        depth_embedding = torch.flatten(self.with_spatial(depth, self.depth_spatial), 2)
+        rgb_embedding = torch.flatten(self.with_spatial(rgb, self.rgb_spatial), 2)
+        prev_actions = self.prev_action(prev)
+        rgb_in = F.relu(self.rgb_linear(rgb_embedding.mean(2)))  # AdaptiveAvgPool1d(1)
+        depth_in = F.relu(self.depth_linear(depth_embedding.flatten(1)))
+        state_in = torch.cat([rgb_in, depth_in, prev_actions], dim=1)
+        h1, h2 = hidden if hidden is not None else (None, None)
+        state, h1 = self.gru1(state_in[:, None], h1)
+        state = state[:, 0]
+        text_state_q = self.state_q(state)
+        text_state_k = self.text_k(instruction_embedding)
+        text_mask = (instruction_embedding == 0.0).all(dim=1)
+        text_embedding = self._attn(text_state_q, text_state_k, instruction_embedding, text_mask)
+        rgb_k, rgb_v = torch.split(self.rgb_kv(rgb_embedding), self.key, dim=1)
+        depth_k, depth_v = torch.split(self.depth_kv(depth_embedding), self.key, dim=1)
+        text_q = self.text_q(text_embedding)
+        rgb_embedding = self._attn(text_q, rgb_k, rgb_v)
+        depth_embedding = self._attn(text_q, depth_k, depth_v)
+        x = torch.cat([state, text_embedding, rgb_embedding, depth_embedding, prev_actions], 1)
+        x = F.relu(self.fuse(x))
+        x, h2 = self.gru2(x[:, None], h2)
+        x = x[:, 0]
+        return self.head(x), (h1, h2), x
+
+    def begin(self, instructions):
+        tokens, _ = instruction_tensors(instructions)
+        return {"words": self.encode_instruction(tokens), "hidden": None}
+
+    def step(self, state, rgb, depth, maps, prev_actions):
+        prev = torch.tensor(prev_actions, dtype=torch.long)
+        logits, state["hidden"], _ = self.step_once(state["words"], rgb, depth, prev,
+                                                    state["hidden"])
+        return logits
+
+
+def baseline_forward(model, batch):
+    """Whole episodes through a baseline stepwise -> (logits [B, T, 4], GRU (2) outputs [B, T, H]).
+    Padded steps read zero features; their outputs are masked (and compared nowhere)."""
+    b, t = len(batch["lengths"]), batch["steps"]
+    rgb = batch["rgb"].new_zeros(b, t, *batch["rgb"].shape[1:])
+    depth = batch["depth"].new_zeros(b, t, *batch["depth"].shape[1:])
+    mask = torch.arange(t)[None, :] < torch.tensor(batch["lengths"])[:, None]
+    rgb[mask], depth[mask] = batch["rgb"], batch["depth"]
+    memory = model.encode_instruction(batch["tokens"])
+    hidden, logits, outs = None, [], []
+    for s in range(t):
+        if isinstance(model, Cma):
+            lg, hidden, out = model.step_once(memory, rgb[:, s], depth[:, s], batch["prev"][:, s],
+                                              hidden)
+        else:
+            lg, hidden = model.step_once(memory, rgb[:, s], depth[:, s], batch["prev"][:, s],
+                                         hidden)
+            out = hidden[0]
+        logits.append(lg)
+        outs.append(out)
+    return torch.stack(logits, 1), torch.stack(outs, 1)
+
+
+def progress_loss(model, outs, batch):
+    """VLN-CE's progress monitor: tanh(linear(x)), MSE against the progress sensor's value,
+    the mean over the batch's valid steps (AuxLosses.reduce), times PROGRESS_MONITOR.alpha."""
+    mask = batch["weights"] > 0
+    hat = torch.tanh(model.progress_monitor(outs))[:, :, 0]
+    loss = F.mse_loss(hat, batch["progress"], reduction="none")
+    return PROGRESS_MONITOR_ALPHA * torch.masked_select(loss, mask).mean()
+
+
+class BaselineLoss(nn.Module):
+    """forward_episodes and the loss of VLN-CE's `_update_agent`: the action loss plus the
+    progress monitor's, when the model has one."""
+
+    def __init__(self, model):
+        super().__init__()
+        self.model = model
+
+    def forward_episodes(self, batch):
+        return baseline_forward(self.model, batch)[0]
+
+    def loss(self, batch):
+        logits, outs = baseline_forward(self.model, batch)
+        loss = inflection_loss(logits, batch)
+        if getattr(self.model, "progress_monitor", None) is not None:
+            loss = loss + progress_loss(self.model, outs, batch)
+        return loss
+
+
+def _lstm(out, name, lstm, suffix=""):
+    h = lstm.hidden_size
+    # torch packs the gates i, f, g, o.
+    for i, gate in enumerate(("input_gate", "forget_gate", "cell_gate", "output_gate")):
+        rows = slice(i * h, (i + 1) * h)
+        out[f"{name}.{gate}.input_transform.weight"] = getattr(lstm, f"weight_ih_l0{suffix}")[rows].t()
+        out[f"{name}.{gate}.input_transform.bias"] = getattr(lstm, f"bias_ih_l0{suffix}")[rows]
+        out[f"{name}.{gate}.hidden_transform.weight"] = getattr(lstm, f"weight_hh_l0{suffix}")[rows].t()
+        out[f"{name}.{gate}.hidden_transform.bias"] = getattr(lstm, f"bias_hh_l0{suffix}")[rows]
+
+
+def _conv1x1(out, name, conv):
+    """A 1x1 Conv1d as the burn Linear that computes it: weight [in, out]."""
+    out[f"{name}.weight"] = conv.weight[:, :, 0].t()
+    out[f"{name}.bias"] = conv.bias
+
+
+def baseline_burn_names(model):
+    out = {}
+    if isinstance(model, Seq2Seq):
+        p = "seq2seq"
+        out[f"{p}.embedding.weight"] = model.embedding.weight
+        _lstm(out, f"{p}.instruction_lstm", model.instruction_lstm)
+        _linear(out, f"{p}.depth_linear", model.depth_linear)
+        _linear(out, f"{p}.rgb_linear", model.rgb_linear)
+        out[f"{p}.prev_action.weight"] = model.prev_action.weight
+        _gru(out, f"{p}.gru", model.gru)
+        _linear(out, f"{p}.head", model.head)
+        return out
+    p = "cma"
+    out[f"{p}.embedding.weight"] = model.embedding.weight
+    _lstm(out, f"{p}.instruction_lstm.forward", model.instruction_lstm)
+    _lstm(out, f"{p}.instruction_lstm.reverse", model.instruction_lstm, "_reverse")
+    out[f"{p}.rgb_spatial.weight"] = model.rgb_spatial.weight
+    out[f"{p}.depth_spatial.weight"] = model.depth_spatial.weight
+    for name in ("rgb_linear", "depth_linear", "state_q", "text_q", "fuse", "head"):
+        _linear(out, f"{p}.{name}", getattr(model, name))
+    for name in ("rgb_kv", "depth_kv", "text_k"):
+        _conv1x1(out, f"{p}.{name}", getattr(model, name))
+    out[f"{p}.prev_action.weight"] = model.prev_action.weight
+    _gru(out, f"{p}.gru1", model.gru1)
+    _gru(out, f"{p}.gru2", model.gru2)
+    if model.progress_monitor is not None:
+        _linear(out, f"{p}.progress_monitor", model.progress_monitor)
+    return out
+
+
+def baseline_parity_config(kind):
+    cfg = {**parity_config(), "kind": kind}
+    if kind == "cma":
+        cfg["progress_monitor"] = True
+    return cfg
+
+
+class BaselineTrainer(Trainer):
+    def train_step(self, batch):
+        self.optim.zero_grad(set_to_none=True)
+        loss = self.model.loss(batch)
+        loss.backward()
+        with torch.no_grad():
+            for p in self.model.parameters():
+                if p.grad is not None:
+                    coef = self.clip / (p.grad.norm() + F32_MIN_POSITIVE)
+                    p.grad.mul_(coef.clamp(max=1.0))
+        self.optim.step()
+        return loss.item()
+
+
+def write_baseline_parity(outdir, kind):
+    """tests/data/parity/<kind>/: config.json, checkpoint.safetensors and cases.json (inputs,
+    the logits of the valid steps, stepping, the loss and two clipped Adam steps)."""
+    cfg = baseline_parity_config(kind)
+    torch.manual_seed(10)
+    gen = torch.Generator().manual_seed(11)
+    model = Seq2Seq(cfg) if kind == "seq2seq" else Cma(cfg)
+    _randomise(model, gen)
+    wrapped = BaselineLoss(model)
+    os.makedirs(outdir, exist_ok=True)
+    with open(os.path.join(outdir, "config.json"), "w") as f:
+        json.dump(cfg, f, indent=2)
+        f.write("\n")
+    write_safetensors(os.path.join(outdir, "checkpoint.safetensors"), baseline_burn_names(model))
+    instructions = [[5, 9, 33, 7, 12, 3, 21], [14, 2, 39, 8, 0, 0]]
+    experts = [[1, 1, 2, 1, 3], [2, 0, 0]]
+    episodes = []
+    for ins, ex in zip(instructions, experts):
+        t = len(ex)
+        episodes.append(dict(
+            instruction=ins, expert=ex, prev=[0] + [a + 1 for a in ex[:-1]],
+            rgb=torch.randn(t, cfg["rgb_channels"], RGB_GRID, RGB_GRID, generator=gen),
+            depth=torch.rand(t, cfg["depth_channels"], DEPTH_GRID, DEPTH_GRID, generator=gen),
+            maps=torch.zeros(t, 0), progress=torch.rand(t, generator=gen) * 1.5 - 0.5))
+    batch = episode_batch(cfg, episodes)
+    lengths, t = batch["lengths"], batch["steps"]
+    batch["progress"] = torch.zeros(len(episodes), t)
+    for i, e in enumerate(episodes):
+        batch["progress"][i, :lengths[i]] = e["progress"]
+    valid = torch.arange(t)[None, :] < torch.tensor(lengths)[:, None]
+    cases = {"generator": f"tools/sasra_torch.py --write-parity (kind {kind})",
+             "torch": torch.__version__}
+    cases["episodes"] = [dict(instruction=e["instruction"], expert_actions=e["expert"],
+                              prev_actions=e["prev"], rgb=_list(e["rgb"]), depth=_list(e["depth"]),
+                              progress=_list(e["progress"])) for e in episodes]
+    with torch.no_grad():
+        logits = wrapped.forward_episodes(batch)
+        cases["valid_logits"] = _list(logits[valid])
+        cases["action_loss"] = inflection_loss(logits, batch).item()
+        cases["loss"] = wrapped.loss(batch).item()
+        state = model.begin(instructions)
+        stepped = []
+        for s in range(len(experts[1])):
+            idx = [s, len(experts[0]) + s]
+            stepped.append(_list(model.step(state, batch["rgb"][idx], batch["depth"][idx], None,
+                                            [e["prev"][s] for e in episodes])))
+        cases["stepped_pair"] = stepped
+        pair = torch.tensor(stepped).reshape(len(stepped), 2, 4)
+        assert torch.allclose(pair[:, 0], logits[0, :len(stepped)], atol=1e-6)
+        assert torch.allclose(pair[:, 1], logits[1, :len(stepped)], atol=1e-6)
+    trainer = BaselineTrainer(wrapped, lr=1e-2, clip=1.0)
+    cases["train_lr"] = 1e-2
+    cases["train_losses"] = [trainer.train_step(batch) for _ in range(2)]
+    with torch.no_grad():
+        logits = wrapped.forward_episodes(batch)
+        cases["trained_valid_logits"] = _list(logits[valid])
+        cases["trained_loss"] = wrapped.loss(batch).item()
+    cases["params"] = num_params(model)
+    with open(os.path.join(outdir, "cases.json"), "w") as f:
+        json.dump(cases, f, separators=(",", ":"))
+        f.write("\n")
+    print(f"wrote {outdir}: {num_params(model)} parameters", file=sys.stderr)
+
+
+# --------------------------------------------------------------------------------------------
 # The benchmark (crates/model/src/bench.rs, measured the same way).
 # --------------------------------------------------------------------------------------------
 
@@ -811,15 +1164,24 @@ def main():
     ap.add_argument("--preset", default="quick", choices=["tiny", "quick", "paper"])
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--write-parity", metavar="DIR")
+    ap.add_argument("--kinds", default="sasra,seq2seq,cma",
+                    help="with --write-parity: which fixtures (sasra in DIR, the others in DIR/<kind>)")
+    ap.add_argument("--model", default="sasra", choices=["sasra", "seq2seq", "cma"],
+                    help="with --params: the model")
     ap.add_argument("--params", action="store_true", help="print the parameter count only")
     ap.add_argument("--profile", action="store_true", help="time the parts of a training iteration")
     args = ap.parse_args()
     if args.write_parity:
-        write_parity(args.write_parity)
+        for kind in args.kinds.split(","):
+            if kind == "sasra":
+                write_parity(args.write_parity)
+            else:
+                write_baseline_parity(os.path.join(args.write_parity, kind), kind)
     elif args.profile:
         profile(args.preset, args.threads)
     elif args.params:
-        print(num_params(Sasra(preset(args.preset))))
+        cfg = {**preset(args.preset), "kind": args.model}
+        print(num_params({"sasra": Sasra, "seq2seq": Seq2Seq, "cma": Cma}[args.model](cfg)))
     else:
         print(json.dumps(bench(args.preset, args.threads)))
 

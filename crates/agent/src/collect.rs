@@ -39,11 +39,17 @@ pub fn collect_episode(
     let mut obs = environment.reset(spec).map_err(fail)?;
     let (mut frames, mut maps) = (Vec::new(), Vec::new());
     let (mut prev_actions, mut expert_actions) = (Vec::new(), Vec::new());
+    let mut progress = Vec::new();
+    let start_m = environment.distance_to_goal_m().unwrap_or(f32::INFINITY);
     let mut prev = 0u8;
     let limit = model.max_steps.min(env.max_steps);
     loop {
         observer.observe(&obs)?;
         maps.extend_from_slice(observer.map_tokens());
+        progress.push(progress_target(
+            start_m,
+            environment.distance_to_goal_m().unwrap_or(f32::INFINITY),
+        ));
         let action = obs.expert_action;
         prev_actions.push(prev);
         expert_actions.push(action.index() as u8);
@@ -73,7 +79,27 @@ pub fn collect_episode(
         maps,
         prev_actions,
         expert_actions,
+        progress,
     })
+}
+
+/// The progress monitor's target at a step, as VLN-CE's `VLNOracleProgressSensor` gives it:
+/// `(d_0 - d_t) / d_0`, `d_0` the geodesic distance from the start to the goal and `d_t` from
+/// where the agent is now (1 at the goal, 0 at the start, negative farther away than the
+/// start); 0 where `d_t` is not finite (VLN-CE's guard), or `d_0` is not a positive finite
+/// distance.
+///
+/// ```
+/// assert_eq!(sasra_agent::progress_target(8.0, 2.0), 0.75);
+/// assert_eq!(sasra_agent::progress_target(8.0, 10.0), -0.25);
+/// assert_eq!(sasra_agent::progress_target(8.0, f32::INFINITY), 0.0);
+/// assert_eq!(sasra_agent::progress_target(0.0, 0.0), 0.0);
+/// ```
+pub fn progress_target(start_m: f32, now_m: f32) -> f32 {
+    if !(now_m.is_finite() && start_m.is_finite() && start_m > 0.0) {
+        return 0.0;
+    }
+    (start_m - now_m) / start_m
 }
 
 /// [`collect_episode`] for every spec, in parallel, in the order given; `worlds` holds each

@@ -23,7 +23,7 @@ mod policy;
 mod train;
 
 pub use batch::LearnedBatchPolicy;
-pub use collect::{collect_episode, collect_teacher_forcing};
+pub use collect::{collect_episode, collect_teacher_forcing, progress_target};
 pub use error::AgentError;
 pub use observe::{env_config_for, map_config_for, Observer};
 pub use policy::{LearnedAgent, LearnedPolicy, BACKBONES_FILE};

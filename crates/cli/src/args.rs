@@ -237,6 +237,11 @@ pub struct TrainArgs {
     /// Gaussian plus a learned 2D encoding, so the map branch tells left from right).
     #[arg(long, default_value = "gaussian")]
     pub map_position: String,
+    /// VLN-CE's progress monitor (cma and cma-sm only): an auxiliary head on the second GRU
+    /// regressed on each step's progress to the goal, (d_0 - d_t) / d_0, beside the action
+    /// loss (weight 1, VLN-CE's PROGRESS_MONITOR.alpha).
+    #[arg(long)]
+    pub progress_monitor: bool,
     /// Model sizes: tiny (tests), quick (CPU, hidden 128) or paper (hidden 512).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,

@@ -56,6 +56,30 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     }
     let log = std::fs::read_to_string(dir.join("run/train_log.jsonl")).unwrap();
     assert_eq!(log.lines().count(), 2, "{log}");
+    // Off by default, the progress monitor is not in config.json; on, it is, and the expert's
+    // walks carry its targets.
+    let config = std::fs::read_to_string(dir.join("run/config.json")).unwrap();
+    assert!(!config.contains("progress_monitor"), "{config}");
+    sasra(&[
+        "train",
+        "--model",
+        "cma",
+        "--progress-monitor",
+        "--preset",
+        "tiny",
+        "--split",
+        &d("bench/train"),
+        "--scenes",
+        &d("bench/scenes"),
+        "--out",
+        &d("run-pm"),
+        "--episodes",
+        "2",
+        "--iterations",
+        "1",
+    ]);
+    let config = std::fs::read_to_string(dir.join("run-pm/config.json")).unwrap();
+    assert!(config.contains("\"progress_monitor\": true"), "{config}");
 
     let ckpt = d("run/checkpoint.safetensors");
     // `sasra eval --agent <agent> --checkpoint <ckpt>` on the bench's val_unseen into `out`.
@@ -233,6 +257,24 @@ fn learned_agent_errors_are_clear() {
     ]);
     assert!(
         err.contains("`map_position`") && err.contains("needs a model that reads the map"),
+        "{err}"
+    );
+    let err = sasra_fails(&[
+        "train",
+        "--model",
+        "seq2seq",
+        "--progress-monitor",
+        "--split",
+        &d("none"),
+        "--scenes",
+        &d("none"),
+        "--out",
+        &d("bad"),
+        "--iterations",
+        "1",
+    ]);
+    assert!(
+        err.contains("`progress_monitor`") && err.contains("cma and cma-sm only, not seq2seq"),
         "{err}"
     );
     let err = sasra_fails(&["bench", "train", "--preset", "tiny", "somewhere"]);

@@ -3,11 +3,11 @@
 //! pooled, as an extra input). Sizes follow VLN-CE at H = 512 and scale with `hidden`:
 //! instruction LSTM H/4 (bidirectional for CMA: H/4 per direction), depth H/4, RGB H/2.
 
-use burn::module::Module;
+use burn::module::{Module, Param};
 use burn::nn::pool::{AdaptiveAvgPool2d, AdaptiveAvgPool2dConfig};
 use burn::nn::{
-    BiLstm, BiLstmConfig, Embedding, EmbeddingConfig, Gru, GruConfig, Linear, LinearConfig, Lstm,
-    LstmConfig, Relu,
+    BiLstm, BiLstmConfig, Embedding, EmbeddingConfig, Gru, GruConfig, Initializer, Linear,
+    LinearConfig, Lstm, LstmConfig, Relu,
 };
 use burn::tensor::activation::softmax;
 use burn::tensor::{Bool, Device, Int, Tensor};
@@ -116,12 +116,22 @@ impl Seq2SeqNet {
     }
 }
 
-/// CMA (VLN-CE's cross-modal attention): bidirectional LSTM(H/4 per direction) over the
-/// instruction; RGB cells (7 x 7 pooled to 4 x 4) -> linear H/2 + ReLU, depth cells (4 x 4) ->
-/// linear H/4 + ReLU; GRU1(H) over [mean rgb, mean depth, embed(a_{t-1}) (, map)]; text
-/// attention with the GRU1 state as query; visual attention over the RGB and the depth cells
-/// with the attended text as query (scaled dot products); [state, text, rgb, depth,
-/// prev action (, map)] -> linear H, ReLU -> GRU2(H) -> linear -> 4 logits.
+/// CMA, built as VLN-CE's `CMANet` (`vlnce_baselines/models/cma_policy.py`) with its sizes
+/// scaled by `hidden` (VLN-CE at H = 512: RGB 256 = H/2, depth 128 = H/4, instruction
+/// 2 x 128 = H/2, spatial embedding 64 = H/8):
+///
+/// - the instruction through a bidirectional LSTM (H/4 per direction), padding zeroed;
+/// - RGB cells (our 7 x 7 pooled to 4 x 4, as VLN-CE's `SpatialAvgPool`) and depth cells
+///   (4 x 4), each with a learned spatial embedding of H/8 channels concatenated
+///   (`resnet_encoders.py`, `spatial_output=True`);
+/// - GRU1 over [`rgb_linear` (cells averaged -> linear H/2, ReLU), `depth_linear` (flattened
+///   -> linear H/4, ReLU), embed(a_{t-1}) (, map)];
+/// - text attention: query `state_q(s1)`, keys `text_k(words)`, values the words; visual
+///   attention: query `text_q(text)`, keys and values from `rgb_kv` / `depth_kv` (a 1x1
+///   conv split into keys of H/2 and values of the branch's size); every attention scaled by
+///   `1 / sqrt(H/2)`;
+/// - `second_state_compress` ([s1, text, rgb, depth, prev (, map)] -> linear H, ReLU) ->
+///   GRU2(H) -> linear -> 4 logits; optionally VLN-CE's progress monitor on GRU2's output.
 #[derive(Module, Debug)]
 pub struct CmaNet {
     /// Word embeddings.
@@ -130,64 +140,122 @@ pub struct CmaNet {
     pub instruction_lstm: BiLstm,
     /// RGB pool 7 x 7 -> 4 x 4.
     pub rgb_pool: AdaptiveAvgPool2d,
-    /// RGB cell `C_r -> H/2`.
+    /// RGB spatial embedding `[16 cells, H/8]` (VLN-CE's `spatial_embeddings`).
+    pub rgb_spatial: Embedding,
+    /// Depth spatial embedding `[16 cells, H/8]`.
+    pub depth_spatial: Embedding,
+    /// RGB cells averaged `C_r + H/8 -> H/2` (ReLU after).
     pub rgb_linear: Linear,
-    /// Depth cell `C_d -> H/4`.
+    /// Depth cells flattened `(C_d + H/8) * 16 -> H/4` (ReLU after).
     pub depth_linear: Linear,
+    /// RGB keys and values per cell `C_r + H/8 -> H/2 + H/2` (VLN-CE's 1x1 `rgb_kv`).
+    pub rgb_kv: Linear,
+    /// Depth keys and values per cell `C_d + H/8 -> H/2 + H/4` (`depth_kv`).
+    pub depth_kv: Linear,
     /// Previous-action embedding.
     pub prev_action: Embedding,
     /// The SM variant's map block.
     pub map: Option<MapEncoder>,
-    /// GRU1 (state).
+    /// GRU1 (VLN-CE's `state_encoder`).
     pub gru1: Gru,
-    /// Query of the text attention `H -> H/2`.
-    pub text_query: Linear,
-    /// Query of the RGB attention `H/2 -> H/2`.
-    pub rgb_query: Linear,
-    /// Query of the depth attention `H/2 -> H/4`.
-    pub depth_query: Linear,
-    /// Fusion `[state, text, rgb, depth, prev (, map)] -> H`.
+    /// Text query from the GRU1 state `H -> H/2`.
+    pub state_q: Linear,
+    /// Text keys per word `H/2 -> H/2` (VLN-CE's 1x1 `text_k`).
+    pub text_k: Linear,
+    /// Visual query from the attended text `H/2 -> H/2`.
+    pub text_q: Linear,
+    /// `second_state_compress`: `[state, text, rgb, depth, prev (, map)] -> H`.
     pub fuse: Linear,
-    /// GRU2 (action).
+    /// GRU2 (`second_state_encoder`).
     pub gru2: Gru,
     /// Linear `H -> 4`.
     pub head: Linear,
+    /// VLN-CE's progress monitor `H -> 1` (tanh after), with `progress_monitor` only.
+    pub progress_monitor: Option<Linear>,
     /// ReLU.
     pub relu: Relu,
 }
 
-/// Scaled dot-product attention of queries `[b, t, d]` over keys = values `[b, t, n, d]`
-/// (per-step cells) -> `[b, t, d]`.
-fn attend_cells(query: Tensor<3>, cells: Tensor<4>) -> Tensor<3> {
-    let [_, _, _, d] = cells.dims();
-    let scores = (cells.clone() * query.unsqueeze_dim::<4>(2))
+/// The branch sizes of [`CmaNet`] at hidden `h`.
+#[derive(Clone, Copy, Debug)]
+struct CmaSizes {
+    /// Attention keys and queries, H/2.
+    key: usize,
+    /// RGB output and values, H/2.
+    rgb: usize,
+    /// Depth output and values, H/4.
+    depth: usize,
+    /// Spatial embedding channels, H/8 (at least 1).
+    spatial: usize,
+}
+
+impl CmaSizes {
+    fn new(h: usize) -> Self {
+        Self {
+            key: h / 2,
+            rgb: h / 2,
+            depth: h / 4,
+            spatial: (h / 8).max(1),
+        }
+    }
+
+    /// Widths of the per-sample visual features, in order: rgb_in, depth_in, rgb keys,
+    /// rgb values, depth keys, depth values (all cells).
+    fn parts(self) -> [usize; 6] {
+        let n = CELLS;
+        [
+            self.rgb,
+            self.depth,
+            n * self.key,
+            n * self.rgb,
+            n * self.key,
+            n * self.depth,
+        ]
+    }
+}
+
+/// Cells of each visual grid (4 x 4).
+const CELLS: usize = DEPTH_GRID * DEPTH_GRID;
+
+/// VLN-CE's `CMANet._attn` over per-step cells: query `[b, t, c]`, keys `[b, t, cells, c]`,
+/// values `[b, t, cells, d]`, scores scaled by `scale` -> `[b, t, d]`.
+fn attend_cells(query: Tensor<3>, keys: Tensor<4>, values: Tensor<4>, scale: f32) -> Tensor<3> {
+    let scores = (keys * query.unsqueeze_dim::<4>(2))
         .sum_dim(3)
-        .div_scalar((d as f32).sqrt());
+        .mul_scalar(scale);
     let w = softmax(scores, 2);
-    (cells * w).sum_dim(2).squeeze_dim::<3>(2)
+    (values * w).sum_dim(2).squeeze_dim::<3>(2)
 }
 
 impl CmaNet {
     /// Builds the network (`with_map` for CMA-SM).
     pub fn new(cfg: &ModelConfig, with_map: bool, device: &Device) -> Self {
         let h = cfg.hidden;
+        let s = CmaSizes::new(h);
         let p = cfg.prev_action_embed_dim;
         let m = if with_map { h } else { 0 };
+        let (rgb_c, depth_c) = (cfg.rgb_channels + s.spatial, cfg.depth_channels + s.spatial);
+        let words = 2 * (h / 4);
         Self {
             embedding: EmbeddingConfig::new(cfg.vocab_size, cfg.word_embed_dim).init(device),
             instruction_lstm: BiLstmConfig::new(cfg.word_embed_dim, h / 4, true).init(device),
             rgb_pool: AdaptiveAvgPool2dConfig::new([DEPTH_GRID, DEPTH_GRID]).init(),
-            rgb_linear: LinearConfig::new(cfg.rgb_channels, h / 2).init(device),
-            depth_linear: LinearConfig::new(cfg.depth_channels, h / 4).init(device),
+            rgb_spatial: EmbeddingConfig::new(CELLS, s.spatial).init(device),
+            depth_spatial: EmbeddingConfig::new(CELLS, s.spatial).init(device),
+            rgb_linear: LinearConfig::new(rgb_c, s.rgb).init(device),
+            depth_linear: LinearConfig::new(depth_c * CELLS, s.depth).init(device),
+            rgb_kv: LinearConfig::new(rgb_c, s.key + s.rgb).init(device),
+            depth_kv: LinearConfig::new(depth_c, s.key + s.depth).init(device),
             prev_action: EmbeddingConfig::new(PREV_ACTION_VOCAB, p).init(device),
             map: with_map.then(|| MapEncoder::new(cfg, 1, device)),
-            gru1: GruConfig::new(h / 2 + h / 4 + p + m, h, true).init(device),
-            text_query: LinearConfig::new(h, h / 2).init(device),
-            rgb_query: LinearConfig::new(h / 2, h / 2).init(device),
-            depth_query: LinearConfig::new(h / 2, h / 4).init(device),
-            fuse: LinearConfig::new(h + h / 2 + h / 2 + h / 4 + p + m, h).init(device),
+            gru1: GruConfig::new(s.rgb + s.depth + p + m, h, true).init(device),
+            state_q: LinearConfig::new(h, s.key).init(device),
+            text_k: LinearConfig::new(words, s.key).init(device),
+            text_q: LinearConfig::new(words, s.key).init(device),
+            fuse: LinearConfig::new(h + words + s.rgb + s.depth + p + m, h).init(device),
             gru2: GruConfig::new(h, h, true).init(device),
             head: LinearConfig::new(h, cfg.num_actions).init(device),
+            progress_monitor: cfg.progress_monitor.then(|| progress_monitor(h, device)),
             relu: Relu::new(),
         }
     }
@@ -219,21 +287,54 @@ impl CmaNet {
         Tensor::cat(parts, 0)
     }
 
-    /// Per-sample visual features flattened: `[n, 16 H/2 + 16 H/4 (+ H)]` (RGB cells, depth
-    /// cells, pooled map).
+    /// The spatial embedding as VLN-CE lays it beside the features: the `[16, H/8]` table
+    /// viewed (not transposed) as `[H/8, 16]` channels x cells, for `n` samples.
+    fn spatial(table: &Embedding, n: usize) -> Tensor<3> {
+        let w = table.weight.val();
+        let [cells, dim] = w.dims();
+        w.reshape([1, dim, cells]).expand([n, dim, cells])
+    }
+
+    /// Per-sample visual features flattened (everything of a step that does not depend on the
+    /// recurrent state): RGB `[n, C_r, 7, 7]`, depth `[n, C_d, 4, 4]`, maps ->
+    /// `[n, H/2 + H/4 + 16 (H/2 + H/2 + H/2 + H/4) (+ H)]`: `rgb_linear`, `depth_linear`,
+    /// the RGB keys and values and the depth keys and values per cell (cell-major), the pooled
+    /// map.
     pub fn visual(&self, rgb: Tensor<4>, depth: Tensor<4>, maps: Option<Tensor<3>>) -> Tensor<2> {
-        let cells = |x: Tensor<4>, l: &Linear| {
+        let s = CmaSizes::new(self.gru2.d_hidden);
+        let with_cells = |x: Tensor<4>, table: &Embedding| {
             let [n, c, gh, gw] = x.dims();
-            let y = self
-                .relu
-                .forward(l.forward(x.reshape([n, c, gh * gw]).swap_dims(1, 2)));
-            let [_, k, d] = y.dims();
-            y.reshape([n, k * d])
+            Tensor::cat(vec![x.reshape([n, c, gh * gw]), Self::spatial(table, n)], 1)
         };
-        let mut parts = vec![
-            cells(self.rgb_pool.forward(rgb), &self.rgb_linear),
-            cells(depth, &self.depth_linear),
-        ];
+        let rgb = with_cells(self.rgb_pool.forward(rgb), &self.rgb_spatial);
+        let depth = with_cells(depth, &self.depth_spatial);
+        let [n, cr, _] = rgb.dims();
+        let [_, cd, _] = depth.dims();
+        let rgb_in = self.relu.forward(
+            self.rgb_linear
+                .forward(rgb.clone().mean_dim(2).reshape([n, cr])),
+        );
+        let depth_in = self.relu.forward(
+            self.depth_linear
+                .forward(depth.clone().reshape([n, cd * CELLS])),
+        );
+        // The 1x1 convolutions: one linear per cell, cells first.
+        let rgb_kv = self.rgb_kv.forward(rgb.swap_dims(1, 2));
+        let depth_kv = self.depth_kv.forward(depth.swap_dims(1, 2));
+        let flat = |x: Tensor<3>| {
+            let [n, k, d] = x.dims();
+            x.reshape([n, k * d])
+        };
+        let split = |kv: Tensor<3>, v: usize| {
+            let [n, k, _] = kv.dims();
+            (
+                flat(kv.clone().slice([0..n, 0..k, 0..s.key])),
+                flat(kv.slice([0..n, 0..k, s.key..s.key + v])),
+            )
+        };
+        let (rgb_k, rgb_v) = split(rgb_kv, s.rgb);
+        let (depth_k, depth_v) = split(depth_kv, s.depth);
+        let mut parts = vec![rgb_in, depth_in, rgb_k, rgb_v, depth_k, depth_v];
         if let (Some(map), Some(maps)) = (&self.map, maps) {
             parts.push(pooled_map(map, maps));
         }
@@ -241,7 +342,8 @@ impl CmaNet {
     }
 
     /// Steps `[batch, steps, ...]` -> logits `[batch, steps, 4]`, from GRU states `h0`; also
-    /// returns the final states of GRU1 and GRU2 `[batch, H]`.
+    /// returns the final states of GRU1 and GRU2 `[batch, H]` and, with the progress monitor,
+    /// its predictions `[batch, steps]` (tanh of a linear of GRU2's output).
     pub fn decode(
         &self,
         words: Tensor<3>,
@@ -249,48 +351,79 @@ impl CmaNet {
         visual: Tensor<3>,
         prev: Tensor<2, Int>,
         h0: Option<(Tensor<2>, Tensor<2>)>,
-    ) -> (Tensor<3>, Tensor<2>, Tensor<2>) {
-        let [b, t, _] = visual.dims();
+    ) -> CmaOutput {
+        let [b, t, width] = visual.dims();
         let h = self.gru2.d_hidden;
-        let cells = DEPTH_GRID * DEPTH_GRID;
-        let rgb = visual
-            .clone()
-            .slice([0..b, 0..t, 0..cells * h / 2])
-            .reshape([b, t, cells, h / 2]);
-        let depth = visual
-            .clone()
-            .slice([0..b, 0..t, cells * h / 2..cells * (h / 2 + h / 4)])
-            .reshape([b, t, cells, h / 4]);
-        let [_, _, width] = visual.dims();
-        let map = (width > cells * (h / 2 + h / 4))
-            .then(|| visual.slice([0..b, 0..t, cells * (h / 2 + h / 4)..width]));
+        let s = CmaSizes::new(h);
+        let mut at = 0;
+        let [rgb_in, depth_in, rgb_k, rgb_v, depth_k, depth_v] = s.parts().map(|w| {
+            let part = visual.clone().slice([0..b, 0..t, at..at + w]);
+            at += w;
+            part
+        });
+        let map = (width > at).then(|| visual.clone().slice([0..b, 0..t, at..width]));
+        let cells = |x: Tensor<3>, d: usize| x.reshape([b, t, CELLS, d]);
         let prev = self.prev_action.forward(prev);
-        let mut x1 = vec![
-            rgb.clone().mean_dim(2).squeeze_dim::<3>(2),
-            depth.clone().mean_dim(2).squeeze_dim::<3>(2),
-            prev.clone(),
-        ];
+        let mut x1 = vec![rgb_in, depth_in, prev.clone()];
         x1.extend(map.clone());
         let (h1_0, h2_0) = match h0 {
             Some((a, c)) => (Some(a), Some(c)),
             None => (None, None),
         };
         let s1 = self.gru1.forward(Tensor::cat(x1, 2), h1_0);
-        // Text attention: the GRU1 state queries the instruction features.
-        let q = self.text_query.forward(s1.clone());
-        let [_, l, d] = words.dims();
-        let scores = q
-            .matmul(words.clone().swap_dims(1, 2))
-            .div_scalar((d as f32).sqrt());
-        let scores = scores.mask_fill(words_pad.reshape([b, 1, l]).expand([b, t, l]), MASKED_SCORE);
+        let scale = 1.0 / (s.key as f32).sqrt();
+        // Text attention: the GRU1 state queries the projected words; values the words.
+        let [_, l, _] = words.dims();
+        let keys = self.text_k.forward(words.clone());
+        let scores = self
+            .state_q
+            .forward(s1.clone())
+            .matmul(keys.swap_dims(1, 2))
+            .mask_fill(words_pad.reshape([b, 1, l]).expand([b, t, l]), MASKED_SCORE)
+            .mul_scalar(scale);
         let text = softmax(scores, 2).matmul(words);
-        let rgb_att = attend_cells(self.rgb_query.forward(text.clone()), rgb);
-        let depth_att = attend_cells(self.depth_query.forward(text.clone()), depth);
-        let mut x2 = vec![s1.clone(), text, rgb_att, depth_att, prev];
+        let q = self.text_q.forward(text.clone());
+        let rgb = attend_cells(q.clone(), cells(rgb_k, s.key), cells(rgb_v, s.rgb), scale);
+        let depth = attend_cells(q, cells(depth_k, s.key), cells(depth_v, s.depth), scale);
+        let mut x2 = vec![s1.clone(), text, rgb, depth, prev];
         x2.extend(map);
         let fused = self.relu.forward(self.fuse.forward(Tensor::cat(x2, 2)));
         let s2 = self.gru2.forward(fused, h2_0);
         let last = |s: Tensor<3>| s.slice([0..b, t - 1..t, 0..h]).reshape([b, h]);
-        (self.head.forward(s2.clone()), last(s1), last(s2))
+        CmaOutput {
+            logits: self.head.forward(s2.clone()),
+            progress: self
+                .progress_monitor
+                .as_ref()
+                .map(|pm| pm.forward(s2.clone()).tanh().reshape([b, t])),
+            h1: last(s1),
+            h2: last(s2),
+        }
     }
+}
+
+/// What [`CmaNet::decode`] returns.
+#[derive(Clone, Debug)]
+pub struct CmaOutput {
+    /// `[batch, steps, 4]`.
+    pub logits: Tensor<3>,
+    /// The progress monitor's predictions `[batch, steps]`, in (-1, 1), with the option on.
+    pub progress: Option<Tensor<2>>,
+    /// GRU1's state after the last step `[batch, H]`.
+    pub h1: Tensor<2>,
+    /// GRU2's state after the last step `[batch, H]`.
+    pub h2: Tensor<2>,
+}
+
+/// VLN-CE's `progress_monitor`: linear `H -> 1`, weights Kaiming-normal for tanh (gain 5/3,
+/// fan in), bias 0.
+fn progress_monitor(h: usize, device: &Device) -> Linear {
+    let mut pm = LinearConfig::new(h, 1)
+        .with_initializer(Initializer::KaimingNormal {
+            gain: 5.0 / 3.0,
+            fan_out_only: false,
+        })
+        .init(device);
+    pm.bias = Some(Param::from_tensor(Tensor::zeros([1], device)));
+    pm
 }

@@ -130,6 +130,7 @@ pub fn bench_train_kind(
                 maps,
                 prev_actions: prev.clone(),
                 expert_actions: expert.clone(),
+                progress: Vec::new(),
             });
         }
         trainer.train_step(&episodes)?;

@@ -269,6 +269,13 @@ pub struct ModelConfig {
     /// Training forward: how many (episode, step) samples the state-independent branches
     /// (SLAM-T, RGBD) process at once. Larger chunks make larger attention tensors.
     pub branch_chunk: usize,
+    /// VLN-CE's progress monitor (`MODEL.PROGRESS_MONITOR.use`; cma and cma-sm only): a
+    /// linear `H -> 1` on GRU2's output, tanh, regressed on the progress `(d_0 - d_t) / d_0`
+    /// of each step with weight [`crate::loss::PROGRESS_MONITOR_ALPHA`] beside the action
+    /// loss. Off by default, and then absent from `config.json`, so that files written before
+    /// the option read and write the same bytes.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub progress_monitor: bool,
 }
 
 impl Default for ModelConfig {
@@ -318,6 +325,7 @@ impl ModelConfig {
             inflection_weight: 3.2,
             max_steps: 512,
             branch_chunk: 8,
+            progress_monitor: false,
         };
         let cfg = match preset {
             Preset::Paper => base,
@@ -433,6 +441,15 @@ impl ModelConfig {
                     self.kind.name(),
                     self.ablation
                         .map_or(String::new(), |a| format!(" {}", a.name()))
+                ),
+            ));
+        }
+        if self.progress_monitor && !matches!(self.kind, ModelKind::Cma | ModelKind::CmaSm) {
+            return Err(ModelError::config(
+                "progress_monitor",
+                format!(
+                    "VLN-CE's progress monitor is built for cma and cma-sm only, not {}",
+                    self.kind.name()
                 ),
             ));
         }
@@ -583,6 +600,36 @@ mod tests {
         assert_eq!(cfg.kind, ModelKind::CmaSm);
         // A config.json written before the direction-aware option reads as the paper's map.
         assert_eq!(cfg.map_position, MapPosition::Gaussian);
+        // ... and before the progress monitor, without it.
+        assert!(!cfg.progress_monitor);
+    }
+
+    #[test]
+    fn progress_monitor_is_for_cma_only_and_absent_from_json_when_off() {
+        for kind in ModelKind::ALL {
+            let cfg = ModelConfig {
+                progress_monitor: true,
+                ..ModelConfig::preset(kind, None, Preset::Tiny).unwrap()
+            };
+            let cma = matches!(kind, ModelKind::Cma | ModelKind::CmaSm);
+            match cfg.validate() {
+                Ok(()) => assert!(cma, "{kind:?} accepted the progress monitor"),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(!cma, "{kind:?}: {e}");
+                    assert!(
+                        e.contains("progress_monitor") && e.contains(kind.name()),
+                        "{e}"
+                    );
+                }
+            }
+            let json = serde_json::to_string(&cfg).unwrap();
+            assert!(json.contains("\"progress_monitor\":true"), "{json}");
+            let back: ModelConfig = serde_json::from_str(&json).unwrap();
+            assert!(back.progress_monitor);
+        }
+        let off = ModelConfig::preset(ModelKind::Cma, None, Preset::Tiny).unwrap();
+        assert!(!serde_json::to_string(&off).unwrap().contains("progress"));
     }
 
     #[test]

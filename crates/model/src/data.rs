@@ -116,6 +116,11 @@ pub struct EpisodeData {
     pub prev_actions: Vec<u8>,
     /// The expert's action at each step (the label): 0 STOP, 1 FORWARD, 2 LEFT, 3 RIGHT.
     pub expert_actions: Vec<u8>,
+    /// The progress at each step, the target of VLN-CE's progress monitor
+    /// (`VLNOracleProgressSensor`): `(d_0 - d_t) / d_0` with `d_t` the geodesic distance from
+    /// where the agent is at step t to the goal (`d_0` from the start), 0 where `d_t` is not
+    /// finite. Needed only by a model with `progress_monitor`; may be empty otherwise.
+    pub progress: Vec<f32>,
 }
 
 impl EpisodeData {
@@ -164,7 +169,29 @@ impl EpisodeData {
             ));
         }
         check_maps(cfg, &self.maps, t)?;
+        self.check_progress(cfg)?;
         check_instruction(cfg, &self.instruction)
+    }
+
+    fn check_progress(&self, cfg: &ModelConfig) -> Result<(), ModelError> {
+        let t = self.steps();
+        let n = self.progress.len();
+        if n == 0 && !cfg.progress_monitor {
+            return Ok(());
+        }
+        if n != t {
+            return Err(ModelError::input(
+                "progress",
+                format!("{n} progress targets for {t} steps (progress_monitor needs one per step)"),
+            ));
+        }
+        match self.progress.iter().find(|p| !p.is_finite()) {
+            Some(p) => Err(ModelError::input(
+                "progress",
+                format!("target {p} is not finite"),
+            )),
+            None => Ok(()),
+        }
     }
 }
 
@@ -303,6 +330,10 @@ pub struct EpisodeBatch {
     /// `[B, T]` loss weight: `inflection_weight` where the expert action differs from the
     /// previous expert action and at step 0, 1 elsewhere, 0 in padding.
     pub weights: Tensor<2>,
+    /// `[B, T]` progress targets (0 in padding), with `progress_monitor` only.
+    pub progress: Option<Tensor<2>>,
+    /// `[B, T]` 1 at valid steps, 0 in padding, with `progress_monitor` only.
+    pub valid: Option<Tensor<2>>,
 }
 
 impl EpisodeBatch {
@@ -330,6 +361,8 @@ impl EpisodeBatch {
         let mut prev = vec![0i64; b * t];
         let mut expert = vec![0i64; b * t];
         let mut weights = vec![0f32; b * t];
+        let mut progress = vec![0f32; b * t];
+        let mut valid_steps = vec![0f32; b * t];
         for (i, e) in episodes.iter().enumerate() {
             rgb.extend_from_slice(&e.features.rgb);
             depth.extend_from_slice(&e.features.depth);
@@ -345,8 +378,16 @@ impl EpisodeBatch {
                 } else {
                     1.0
                 };
+                if cfg.progress_monitor {
+                    progress[i * t + s] = e.progress[s];
+                    valid_steps[i * t + s] = 1.0;
+                }
             }
         }
+        let pm = |values: Vec<f32>| {
+            cfg.progress_monitor
+                .then(|| Tensor::from_data(TensorData::new(values, [b, t]), device))
+        };
         let n_tok = cfg.map_tokens();
         Ok(Self {
             batch: b,
@@ -370,6 +411,8 @@ impl EpisodeBatch {
             prev_actions: Tensor::from_data(TensorData::new(prev, [b, t]), device),
             expert_actions: Tensor::from_data(TensorData::new(expert, [b, t]), device),
             weights: Tensor::from_data(TensorData::new(weights, [b, t]), device),
+            progress: pm(progress),
+            valid: pm(valid_steps),
         })
     }
 }

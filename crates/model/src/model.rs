@@ -414,15 +414,15 @@ impl Model {
                     )
                 })
                 .unsqueeze_dim::<3>(1);
-                let (logits, h1, h2) = net.decode(
+                let out = net.decode(
                     words.clone(),
                     words_pad.clone(),
                     visual,
                     prev,
                     hidden.take(),
                 );
-                *hidden = Some((h1, h2));
-                flatten_step(logits)
+                *hidden = Some((out.h1, out.h2));
+                flatten_step(out.logits)
             }
             _ => {
                 return Err(ModelError::input(
@@ -443,6 +443,12 @@ impl Model {
     /// with the batch's weights). The instruction is encoded once per episode; the
     /// state-independent branches run over the valid steps in chunks of `branch_chunk`.
     pub fn forward_episodes(&self, batch: &EpisodeBatch) -> Tensor<3> {
+        self.forward_training(batch).0
+    }
+
+    /// [`Model::forward_episodes`], with the progress monitor's predictions `[B, T]` when the
+    /// model has one (`progress_monitor`, CMA only).
+    pub fn forward_training(&self, batch: &EpisodeBatch) -> (Tensor<3>, Option<Tensor<2>>) {
         let ins = &batch.instructions;
         match (&self.sasra, &self.seq2seq, &self.cma) {
             (Some(net), _, _) => {
@@ -452,28 +458,32 @@ impl Model {
                     let pad_s = ins.pad_mask.clone().select(0, idx);
                     net.fuse(rgb, depth, maps, v_s, pad_s)
                 });
-                net.decoder
-                    .forward(ve, batch.prev_actions.clone(), v, ins.pad_mask.clone())
+                let logits =
+                    net.decoder
+                        .forward(ve, batch.prev_actions.clone(), v, ins.pad_mask.clone());
+                (logits, None)
             }
             (_, Some(net), _) => {
                 let instruction = net.encode_instruction(ins);
                 let visual =
                     self.per_sample(batch, |rgb, depth, maps, _| net.visual(rgb, depth, maps));
-                net.decode(instruction, visual, batch.prev_actions.clone(), None)
-                    .0
+                let logits = net
+                    .decode(instruction, visual, batch.prev_actions.clone(), None)
+                    .0;
+                (logits, None)
             }
             (_, _, Some(net)) => {
                 let words = net.encode_instruction(ins);
                 let visual =
                     self.per_sample(batch, |rgb, depth, maps, _| net.visual(rgb, depth, maps));
-                net.decode(
+                let out = net.decode(
                     words,
                     ins.pad_mask.clone(),
                     visual,
                     batch.prev_actions.clone(),
                     None,
-                )
-                .0
+                );
+                (out.logits, out.progress)
             }
             _ => unreachable!("a model always holds one network"),
         }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::data::{EpisodeBatch, EpisodeData};
-use crate::loss::inflection_loss;
+use crate::loss::{inflection_loss, progress_loss_sum};
 use crate::{tensor_to_vec, Model, ModelConfig, ModelError};
 
 /// The learning rate over iterations.
@@ -200,7 +200,12 @@ impl Trainer {
     pub fn loss(&self, episodes: &[EpisodeData]) -> Result<f32, ModelError> {
         let model = self.model.valid();
         let batch = EpisodeBatch::new(model.config(), episodes, &model.device())?;
-        let loss = inflection_loss(model.forward_episodes(&batch), &batch);
+        let (logits, progress) = model.forward_training(&batch);
+        let mut loss = inflection_loss(logits, &batch);
+        if let Some(pm) = progress.and_then(|p| progress_loss_sum(p, &batch)) {
+            let steps: usize = batch.lengths.iter().sum();
+            loss = loss + pm.div_scalar(steps as f32);
+        }
         Ok(tensor_to_vec(loss)?.first().copied().unwrap_or(f32::NAN))
     }
 
@@ -230,12 +235,18 @@ impl Trainer {
         }
         let bounds = shard_bounds(episodes, shards);
         let total = episodes.len() as f32;
+        let total_steps = episodes.iter().map(EpisodeData::steps).sum::<usize>() as f32;
         let shard = |range: std::ops::Range<usize>| -> Result<(f32, GradientsParams), ModelError> {
             let replica = self.model.clone().fork(&self.model.device());
             let part = &episodes[range];
             let batch = EpisodeBatch::new(replica.config(), part, &replica.device())?;
-            let loss = inflection_loss(replica.forward_episodes(&batch), &batch)
-                .mul_scalar(part.len() as f32 / total);
+            let (logits, progress) = replica.forward_training(&batch);
+            let mut loss = inflection_loss(logits, &batch).mul_scalar(part.len() as f32 / total);
+            // The progress monitor's mean is over the whole batch's steps (VLN-CE's
+            // `AuxLosses.reduce`), so each shard adds its sum over that count.
+            if let Some(pm) = progress.and_then(|p| progress_loss_sum(p, &batch)) {
+                loss = loss + pm.div_scalar(total_steps);
+            }
             let value = tensor_to_vec(loss.clone())?
                 .first()
                 .copied()
@@ -484,6 +495,7 @@ mod tests {
                 maps: Vec::new(),
                 prev_actions: vec![0; n],
                 expert_actions: vec![0; n],
+                progress: Vec::new(),
             })
             .collect()
     }

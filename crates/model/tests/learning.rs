@@ -103,3 +103,11 @@ fn seq2seq_sm_learns() {
 fn cma_sm_learns() {
     learns(tiny(ModelKind::CmaSm));
 }
+
+#[test]
+fn cma_with_the_progress_monitor_learns() {
+    learns(ModelConfig {
+        progress_monitor: true,
+        ..tiny(ModelKind::Cma)
+    });
+}

@@ -98,6 +98,10 @@ fn stepping_equals_the_training_forward() {
     two_layers.decoder_layers = 2;
     two_layers.branch_chunk = 5;
     configs.push(two_layers);
+    configs.push(ModelConfig {
+        progress_monitor: true,
+        ..tiny(ModelKind::CmaSm)
+    });
     for cfg in configs {
         let episodes = three_episodes(&cfg);
         let model = cfg.init(&device, 3).expect("init");
@@ -190,10 +194,15 @@ fn inflection_loss_by_hand() {
 fn checkpoint_round_trip_gives_identical_logits() {
     let dir = tempfile::tempdir().expect("tempdir");
     let device = backend::cpu();
-    for kind in [ModelKind::Sasra, ModelKind::CmaSm] {
-        let cfg = tiny(kind);
+    let with_pm = ModelConfig {
+        progress_monitor: true,
+        ..tiny(ModelKind::Cma)
+    };
+    for cfg in [tiny(ModelKind::Sasra), tiny(ModelKind::CmaSm), with_pm] {
         let model = cfg.init(&device, 9).expect("init");
-        let sub = dir.path().join(kind.name());
+        let sub = dir
+            .path()
+            .join(format!("{}{}", cfg.kind.name(), cfg.progress_monitor));
         let path = save_checkpoint(&sub, &model, &cfg).expect("save");
         assert!(sub.join("config.json").is_file());
         let (loaded, loaded_cfg) = load_checkpoint(&path).expect("load");
@@ -359,10 +368,25 @@ fn resnet_loads_torchvision_layout_safetensors() {
 /// many as the twin wrote into `tests/data/parity/checkpoint.safetensors`.
 #[test]
 fn parameter_counts_are_the_twins() {
-    let quick = ModelConfig::preset(ModelKind::Sasra, None, Preset::Quick).unwrap();
-    assert_eq!(quick.num_trainable_params().unwrap(), 1_187_668);
+    // `python3 tools/sasra_torch.py --params --preset quick --model M`.
+    for (kind, params) in [
+        (ModelKind::Sasra, 1_187_668),
+        (ModelKind::Seq2Seq, 268_564),
+        // Our earlier CMA (before it was built as VLN-CE's CMANet) had 406,324.
+        (ModelKind::Cma, 448_564),
+    ] {
+        let quick = ModelConfig::preset(kind, None, Preset::Quick).unwrap();
+        assert_eq!(quick.num_trainable_params().unwrap(), params, "{kind:?}");
+    }
+    let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/parity");
+    for dir in [base.clone(), base.join("seq2seq"), base.join("cma")] {
+        fixture_params_match(&dir);
+    }
+}
 
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/parity");
+/// The parameters of the model a fixture's config.json builds are the tensors of its
+/// checkpoint, which the twin wrote.
+fn fixture_params_match(dir: &std::path::Path) {
     let cfg: ModelConfig =
         serde_json::from_slice(&std::fs::read(dir.join("config.json")).unwrap()).unwrap();
     let bytes = std::fs::read(dir.join("checkpoint.safetensors")).unwrap();
@@ -382,7 +406,12 @@ fn parameter_counts_are_the_twins() {
                 .product::<usize>()
         })
         .sum();
-    assert_eq!(cfg.num_trainable_params().unwrap(), in_file);
+    assert_eq!(
+        cfg.num_trainable_params().unwrap(),
+        in_file,
+        "{}",
+        dir.display()
+    );
 }
 
 /// The map branch's pooled output for `maps` and for its left-right mirror, and for a quarter

@@ -1,12 +1,17 @@
 //! Parity with the PyTorch twin: every SASRA block, stepping, the training forward, the loss, two
 //! clipped Adam steps and the SmallCnn backbones agree with PyTorch's own modules
 //! (`nn.TransformerEncoder`, `nn.TransformerDecoder`, `nn.MultiheadAttention`, `nn.GRU`,
-//! `torch.optim.Adam`) on the fixtures in `tests/data/parity/`.
+//! `torch.optim.Adam`) on the fixtures in `tests/data/parity/`; and Seq2Seq and CMA, rebuilt in
+//! the twin from VLN-CE's `Seq2SeqNet` and `CMANet` (`nn.LSTM` over packed sequences, the 1x1
+//! `nn.Conv1d` keys and values, `einsum` attention, the progress monitor), agree on the
+//! fixtures in `tests/data/parity/seq2seq/` and `tests/data/parity/cma/`.
 //!
-//! Values produced by `tools/sasra_torch.py --write-parity` (PyTorch 2.15, CPU):
+//! Values produced by `tools/sasra_torch.py --write-parity` (SASRA: PyTorch 2.15; the
+//! baselines: PyTorch 2.16; CPU):
 //!
 //! ```text
 //! python3 tools/sasra_torch.py --write-parity crates/model/tests/data/parity
+//! python3 tools/sasra_torch.py --write-parity crates/model/tests/data/parity --kinds seq2seq,cma
 //! ```
 //!
 //! The twin writes the weights under burn-store's names and layouts (Linear weights
@@ -33,7 +38,9 @@ use serde_json::Value;
 /// 1.5e-7 for the logits and the loss, 2.1e-6 for the logits after two Adam steps at lr 1e-2
 /// (Adam's first steps move a weight by about `lr * sign(g)`, which amplifies rounding in the
 /// smallest gradients). A 1e-3 change to one weight moves the outputs of its block by 2e-5 to
-/// 8e-4, past this bound.
+/// 8e-4, past this bound. The baselines: 6e-8 for the logits, 1.2e-7 for the losses, 6e-7 for
+/// the logits after two Adam steps (see `a_perturbed_baseline_weight_breaks_parity` for what a
+/// moved tensor does).
 const TOL: f32 = 1e-5;
 
 fn fixture(name: &str) -> PathBuf {
@@ -131,6 +138,7 @@ fn episodes(cfg: &ModelConfig) -> Vec<EpisodeData> {
                 maps: floats(&e["maps"]),
                 prev_actions: ints(&e["prev_actions"]),
                 expert_actions,
+                progress: Vec::new(),
             }
         })
         .collect()
@@ -456,6 +464,7 @@ fn profile_quick() {
                     .chain(expert[..BENCH_STEPS - 1].iter().map(|a| a + 1))
                     .collect(),
                 expert_actions: expert,
+                progress: Vec::new(),
             }
         })
         .collect();
@@ -520,4 +529,255 @@ fn profile_quick() {
             ms(start)
         );
     }
+}
+
+/// The baselines' fixtures, `tests/data/parity/<kind>/`: VLN-CE's `Seq2SeqNet` and `CMANet`
+/// rebuilt in the twin from VLN-CE's modules (`tools/sasra_torch.py --write-parity
+/// crates/model/tests/data/parity --kinds seq2seq,cma`), CMA with its progress monitor.
+struct Baseline {
+    model: Model,
+    cfg: ModelConfig,
+    cases: Value,
+}
+
+fn baseline(kind: &str) -> Baseline {
+    let dir = fixture(kind);
+    let (model, cfg) = load_checkpoint(&dir.join("checkpoint.safetensors"))
+        .unwrap_or_else(|e| panic!("the {kind} fixture checkpoint loads: {e}"));
+    let text = std::fs::read_to_string(dir.join("cases.json")).expect("cases.json");
+    let cases = serde_json::from_str(&text).expect("cases.json parses");
+    Baseline { model, cfg, cases }
+}
+
+impl Baseline {
+    fn case(&self, key: &str) -> Vec<f32> {
+        floats(&self.cases[key])
+    }
+
+    fn scalar(&self, key: &str) -> f32 {
+        self.cases[key].as_f64().expect(key) as f32
+    }
+
+    fn episodes(&self) -> Vec<EpisodeData> {
+        let cfg = &self.cfg;
+        self.cases["episodes"]
+            .as_array()
+            .expect("episodes")
+            .iter()
+            .map(|e| {
+                let expert_actions: Vec<u8> = ints(&e["expert_actions"]);
+                EpisodeData {
+                    instruction: ints(&e["instruction"]),
+                    features: FrameFeatures {
+                        frames: expert_actions.len(),
+                        rgb_channels: cfg.rgb_channels,
+                        depth_channels: cfg.depth_channels,
+                        rgb: floats(&e["rgb"]),
+                        depth: floats(&e["depth"]),
+                    },
+                    maps: Vec::new(),
+                    prev_actions: ints(&e["prev_actions"]),
+                    progress: floats(&e["progress"]),
+                    expert_actions,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The logits `[B, T, 4]` of the valid steps only, episode-major (the twin steps through the
+/// padding with zero features where ours holds zero projections; neither reaches the loss).
+fn valid_logits(logits: Tensor<3>, lengths: &[usize]) -> Vec<f32> {
+    let [_, t, a] = logits.dims();
+    let all = values(logits);
+    lengths
+        .iter()
+        .enumerate()
+        .flat_map(|(b, &len)| all[b * t * a..(b * t + len) * a].to_vec())
+        .collect()
+}
+
+fn baseline_forward_loss_and_stepping_match(kind: &str) {
+    let f = baseline(kind);
+    assert_eq!(
+        f.model.num_trainable_params(),
+        f.cases["params"].as_u64().expect("params") as usize,
+        "{kind}: parameters of the twin"
+    );
+    let eps = f.episodes();
+    let batch = EpisodeBatch::new(&f.cfg, &eps, &f.model.device()).expect("batch");
+    let logits = f.model.forward_episodes(&batch);
+    assert_close(
+        &format!("{kind} logits of the valid steps"),
+        &valid_logits(logits.clone(), &batch.lengths),
+        &f.case("valid_logits"),
+        TOL,
+    );
+    assert_close(
+        &format!("{kind} action loss"),
+        &values(inflection_loss(logits, &batch)),
+        &[f.scalar("action_loss")],
+        TOL,
+    );
+    let trainer = Trainer::from_model(
+        f.model.clone().fork(&backend::train_device()),
+        TrainerConfig::default(),
+    )
+    .expect("trainer");
+    assert_close(
+        &format!("{kind} loss (with the progress monitor where the model has one)"),
+        &[trainer.loss(&eps).expect("loss")],
+        &[f.scalar("loss")],
+        TOL,
+    );
+    let mut state = f.model.begin(&instructions(&eps)).expect("begin");
+    let want = f.cases["stepped_pair"].as_array().expect("stepped_pair");
+    for (t, want) in want.iter().enumerate() {
+        let feats = FrameFeatures::concat(&[eps[0].features.frame(t), eps[1].features.frame(t)]);
+        let logits = f
+            .model
+            .step(
+                &mut state,
+                &feats,
+                &[],
+                &[eps[0].prev_actions[t], eps[1].prev_actions[t]],
+            )
+            .expect("step");
+        assert_close(
+            &format!("{kind} two agents, step {t}"),
+            logits.as_flattened(),
+            &floats(want),
+            TOL,
+        );
+    }
+}
+
+fn baseline_adam_steps_match(kind: &str) {
+    let f = baseline(kind);
+    let eps = f.episodes();
+    let trainer_cfg = TrainerConfig {
+        lr: f.cases["train_lr"].as_f64().expect("train_lr"),
+        grad_clip_norm: Some(1.0),
+        schedule: LrSchedule::Constant,
+        ..TrainerConfig::default()
+    };
+    let mut trainer =
+        Trainer::from_model(f.model.clone().fork(&backend::train_device()), trainer_cfg)
+            .expect("trainer");
+    let losses: Vec<f32> = (0..2)
+        .map(|_| trainer.train_step(&eps).expect("train step"))
+        .collect();
+    assert_close(
+        &format!("{kind} losses before each step"),
+        &losses,
+        &f.case("train_losses"),
+        TOL,
+    );
+    let trained = trainer.inference_model();
+    let batch = EpisodeBatch::new(&f.cfg, &eps, &trained.device()).expect("batch");
+    assert_close(
+        &format!("{kind} logits after two steps"),
+        &valid_logits(trained.forward_episodes(&batch), &batch.lengths),
+        &f.case("trained_valid_logits"),
+        TOL,
+    );
+    assert_close(
+        &format!("{kind} loss after two steps"),
+        &[trainer.loss(&eps).expect("loss")],
+        &[f.scalar("trained_loss")],
+        TOL,
+    );
+}
+
+#[test]
+fn seq2seq_matches_the_twin() {
+    baseline_forward_loss_and_stepping_match("seq2seq");
+}
+
+#[test]
+fn seq2seq_two_clipped_adam_steps_match() {
+    baseline_adam_steps_match("seq2seq");
+}
+
+#[test]
+fn cma_matches_vlnce_cmanet() {
+    baseline_forward_loss_and_stepping_match("cma");
+}
+
+#[test]
+fn cma_with_progress_monitor_two_clipped_adam_steps_match() {
+    baseline_adam_steps_match("cma");
+}
+
+/// The fixtures can fail: every weight of one tensor shifted (by 1e-3 for most) moves the
+/// logits of the valid steps past the tolerance, for a tensor of each kind of block.
+#[test]
+fn a_perturbed_baseline_weight_breaks_parity() {
+    let mut within = Vec::new();
+    // (kind, tensor, shift): the attention keys and queries move the logits least (a shift
+    // common to every key of a query cancels in the softmax), so they get larger shifts.
+    for (kind, tensor, shift) in [
+        (
+            "seq2seq",
+            "seq2seq.instruction_lstm.cell_gate.input_transform.weight",
+            1e-3,
+        ),
+        (
+            "seq2seq",
+            "seq2seq.gru.new_gate.input_transform.weight",
+            1e-3,
+        ),
+        ("seq2seq", "seq2seq.rgb_linear.weight", 1e-3),
+        (
+            "cma",
+            "cma.instruction_lstm.reverse.cell_gate.input_transform.weight",
+            1e-3,
+        ),
+        ("cma", "cma.rgb_kv.weight", 1e-3),
+        ("cma", "cma.depth_kv.weight", 1e-3),
+        ("cma", "cma.rgb_spatial.weight", 1e-3),
+        ("cma", "cma.depth_linear.weight", 1e-3),
+        ("cma", "cma.fuse.weight", 1e-3),
+        ("cma", "cma.gru2.update_gate.hidden_transform.weight", 1e-2),
+        ("cma", "cma.text_k.weight", 3e-1),
+        ("cma", "cma.state_q.weight", 1e-1),
+    ] {
+        let f = baseline(kind);
+        let dir = tempfile::tempdir().expect("temp dir");
+        let bytes = std::fs::read(fixture(kind).join("checkpoint.safetensors")).expect("read");
+        let len = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+        let header: Value = serde_json::from_slice(&bytes[8..8 + len]).expect("header");
+        let offsets = &header[tensor]["data_offsets"];
+        let (start, end) = (
+            offsets[0].as_u64().expect(tensor) as usize,
+            offsets[1].as_u64().expect(tensor) as usize,
+        );
+        let mut moved = bytes.clone();
+        for at in (8 + len + start..8 + len + end).step_by(4) {
+            let w = f32::from_le_bytes(moved[at..at + 4].try_into().expect("4 bytes")) + shift;
+            moved[at..at + 4].copy_from_slice(&w.to_le_bytes());
+        }
+        std::fs::write(dir.path().join("checkpoint.safetensors"), &moved).expect("write");
+        std::fs::copy(
+            fixture(kind).join("config.json"),
+            dir.path().join("config.json"),
+        )
+        .expect("config");
+        let (model, _) =
+            load_checkpoint(&dir.path().join("checkpoint.safetensors")).expect("loads");
+        let eps = f.episodes();
+        let batch = EpisodeBatch::new(&f.cfg, &eps, &model.device()).expect("batch");
+        let got = valid_logits(model.forward_episodes(&batch), &batch.lengths);
+        let want = f.case("valid_logits");
+        let diff = got
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max);
+        println!("{kind}: {tensor} moved by {shift:e}, max |burn - torch| = {diff:e}");
+        if diff <= TOL {
+            within.push(tensor);
+        }
+    }
+    assert!(within.is_empty(), "moved, still within {TOL:e}: {within:?}");
 }

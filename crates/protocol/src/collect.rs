@@ -1,6 +1,6 @@
 //! DAgger's data (SPEC section 9): the current policy in the loop, the expert as the label.
 
-use sasra_agent::Observer;
+use sasra_agent::{progress_target, Observer};
 use sasra_env::{Action, Env, EnvConfig, EpisodeSpec, World};
 use sasra_map::MapConfig;
 use sasra_model::{Backbones, EpisodeData, FrameFeatures, Model};
@@ -44,10 +44,16 @@ pub fn collect_dagger_episode(
     let mut state = model.begin(&[&spec.instruction_tokens])?;
     let (mut parts, mut maps) = (Vec::new(), Vec::new());
     let (mut prev_actions, mut expert_actions) = (Vec::new(), Vec::new());
+    let mut progress = Vec::new();
+    let start_m = environment.distance_to_goal_m().unwrap_or(f32::INFINITY);
     let mut prev = 0u8;
     let limit = cfg.max_steps.min(env.max_steps);
     loop {
         observer.observe(&obs)?;
+        progress.push(progress_target(
+            start_m,
+            environment.distance_to_goal_m().unwrap_or(f32::INFINITY),
+        ));
         let feats = backbones.encode_frames(&[observer.step_obs(&obs)])?;
         let logits = model.step(&mut state, &feats, observer.map_tokens(), &[prev])?[0];
         let expert = obs.expert_action.index() as u8;
@@ -74,6 +80,7 @@ pub fn collect_dagger_episode(
         maps,
         prev_actions,
         expert_actions,
+        progress,
     })
 }
 

@@ -4,15 +4,19 @@
 //!
 //! Layout (little-endian): magic `SSTR`, version u8, episode_id u64, round u32, beta f32,
 //! steps u32, instruction tokens u32, rgb channels u32, depth channels u32, map values per step
-//! u32; then the instruction (u32 each), prev actions (u8 each), expert actions (u8 each), RGB
-//! features (f16 each), depth features (f16 each), map bits (LSB first, padded to a byte);
-//! then FNV-1a 64 of everything before it.
+//! u32; then the instruction (u32 each), prev actions (u8 each), expert actions (u8 each),
+//! progress targets (f32 each, since version 2), RGB features (f16 each), depth features (f16
+//! each), map bits (LSB first, padded to a byte); then FNV-1a 64 of everything before it.
+//!
+//! Version 1 had no progress targets; a build reads only its own version (a store says which
+//! version its records are in, and [`crate::FeatureStore::open`] refuses another).
 
 use half::f16;
 use sasra_model::{fnv1a, EpisodeData, FrameFeatures};
 
 const MAGIC: &[u8; 4] = b"SSTR";
-const VERSION: u8 = 1;
+/// The record format this build writes and reads.
+pub const VERSION: u8 = 2;
 
 /// A trajectory: an episode walked by the expert (round 0) or by the DAgger mix of round
 /// `round` (the expert's action executed with probability `beta`), with every step's inputs
@@ -34,6 +38,11 @@ pub enum RecordError {
     Encode(String),
     #[error("damaged record: {0}")]
     Damaged(String),
+    #[error(
+        "a record of format version {found}; this build reads version {VERSION} (version 2 added \
+         the per-step progress targets): collect again into a new run directory"
+    )]
+    Version { found: u8 },
 }
 
 /// The record's bytes.
@@ -54,7 +63,7 @@ pub fn encode(t: &Trajectory) -> Result<Vec<u8>, RecordError> {
     }
     let mut out = Vec::with_capacity(
         64 + 4 * d.instruction.len()
-            + 2 * steps
+            + 6 * steps
             + 2 * (f.rgb.len() + f.depth.len())
             + d.maps.len() / 8,
     );
@@ -77,6 +86,16 @@ pub fn encode(t: &Trajectory) -> Result<Vec<u8>, RecordError> {
     }
     out.extend_from_slice(&d.prev_actions);
     out.extend_from_slice(&d.expert_actions);
+    if d.progress.len() != steps {
+        return Err(RecordError::Encode(format!(
+            "episode {}: {} progress targets for {steps} steps",
+            t.episode_id,
+            d.progress.len()
+        )));
+    }
+    for &p in &d.progress {
+        out.extend_from_slice(&p.to_le_bytes());
+    }
     for (name, values) in [("rgb", &f.rgb), ("depth", &f.depth)] {
         for &v in values.iter() {
             let h = f16::from_f32(v);
@@ -132,9 +151,7 @@ pub fn decode(bytes: &[u8], rgb_grid: usize, depth_grid: usize) -> Result<Trajec
     }
     let version = r.take(1)?[0];
     if version != VERSION {
-        return Err(RecordError::Damaged(format!(
-            "record version {version}, this build reads {VERSION}"
-        )));
+        return Err(RecordError::Version { found: version });
     }
     let episode_id = r.u64()?;
     let round = r.u32()?;
@@ -149,6 +166,15 @@ pub fn decode(bytes: &[u8], rgb_grid: usize, depth_grid: usize) -> Result<Trajec
         .collect::<Result<Vec<_>, _>>()?;
     let prev_actions = r.take(steps)?.to_vec();
     let expert_actions = r.take(steps)?.to_vec();
+    let progress = r
+        .take(
+            steps
+                .checked_mul(4)
+                .ok_or_else(|| damaged("steps overflow"))?,
+        )?
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
     let rgb_len = steps * rgb_channels * rgb_grid * rgb_grid;
     let depth_len = steps * depth_channels * depth_grid * depth_grid;
     let rgb = r.halves(rgb_len)?;
@@ -177,6 +203,7 @@ pub fn decode(bytes: &[u8], rgb_grid: usize, depth_grid: usize) -> Result<Trajec
             maps,
             prev_actions,
             expert_actions,
+            progress,
         },
     })
 }
@@ -248,6 +275,7 @@ mod tests {
                 maps: (0..steps * 11).map(|i| f32::from(i % 3 == 0)).collect(),
                 prev_actions: vec![0, 2, 3],
                 expert_actions: vec![2, 3, 0],
+                progress: vec![0.0, 0.125, -0.3],
             },
         }
     }
@@ -264,6 +292,7 @@ mod tests {
         assert_eq!(back.data.maps, t.data.maps);
         assert_eq!(back.data.prev_actions, t.data.prev_actions);
         assert_eq!(back.data.expert_actions, t.data.expert_actions);
+        assert_eq!(back.data.progress, t.data.progress);
         for (a, b) in back.data.features.depth.iter().zip(&t.data.features.depth) {
             assert!((a - b).abs() <= b.abs() * 1e-3, "{a} vs {b}");
         }
@@ -271,7 +300,7 @@ mod tests {
         assert_eq!(back.data.features.rgb, t.data.features.rgb);
         // Bit-packed: 33 map values in 5 bytes.
         let header = 4 + 1 + 8 + 4 + 4 + 5 * 4;
-        let body = 5 * 4 + 2 * 3 + 2 * (3 * 98 + 3 * 16) + 5;
+        let body = 5 * 4 + 2 * 3 + 4 * 3 + 2 * (3 * 98 + 3 * 16) + 5;
         assert_eq!(bytes.len(), header + body + 8);
     }
 
@@ -287,6 +316,22 @@ mod tests {
             );
         }
         assert!(decode(&bytes[..bytes.len() - 3], 7, 4).is_err());
+    }
+
+    #[test]
+    fn a_record_of_another_version_is_refused_naming_both_versions() {
+        let mut bytes = encode(&sample()).unwrap();
+        bytes[4] = 1;
+        let body = bytes.len() - 8;
+        let sum = fnv1a(&bytes[..body]);
+        bytes[body..].copy_from_slice(&sum.to_le_bytes());
+        let err = decode(&bytes, 7, 4).unwrap_err();
+        assert_eq!(err, RecordError::Version { found: 1 });
+        let text = err.to_string();
+        assert!(
+            text.contains("version 1") && text.contains("version 2"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -8,7 +8,7 @@ use redb::{Database, ReadableDatabase, ReadableTable, TableDefinition};
 use sasra_model::config::{DEPTH_GRID, RGB_GRID};
 use std::path::{Path, PathBuf};
 
-use crate::record::{decode, encode, Trajectory};
+use crate::record::{decode, encode, Trajectory, VERSION};
 use crate::ProtocolError;
 
 const META: TableDefinition<&str, &str> = TableDefinition::new("meta");
@@ -18,6 +18,9 @@ const TRAJECTORIES: TableDefinition<(u32, u64, u32), &[u8]> = TableDefinition::n
 /// Listing and sizing the store read this, not the records.
 const INDEX: TableDefinition<(u32, u64), (u32, u64)> = TableDefinition::new("index");
 const IDENTITY_KEY: &str = "identity";
+/// The record format of the store's trajectories ([`crate::record::VERSION`]); absent in
+/// stores written before version 2, whose records are version 1.
+const RECORD_VERSION_KEY: &str = "record_version";
 /// Bytes per chunk: redb gives an entry larger than a page a leaf of its own, rounded up to a
 /// power of two pages, so whole records (about 0.5 MB at the quick preset) wasted up to half
 /// of their allocation (a 277 MB file for 156 MB of records); chunks just under 32 KiB fill
@@ -87,7 +90,10 @@ impl FeatureStore {
             path: path.to_path_buf(),
         };
         match store.stored_identity()? {
-            Some(stored) => crate::config::check_same(path, "feature store", &stored, identity)?,
+            Some(stored) => {
+                store.check_record_version()?;
+                crate::config::check_same(path, "feature store", &stored, identity)?;
+            }
             None => {
                 let text = serde_json::to_string(identity).map_err(|e| ProtocolError::Store {
                     path: path.to_path_buf(),
@@ -98,6 +104,8 @@ impl FeatureStore {
                     let mut meta = w.open_table(META).map_err(|e| fail(e.into()))?;
                     meta.insert(IDENTITY_KEY, text.as_str())
                         .map_err(|e| fail(e.into()))?;
+                    meta.insert(RECORD_VERSION_KEY, VERSION.to_string().as_str())
+                        .map_err(|e| fail(e.into()))?;
                     w.open_table(TRAJECTORIES).map_err(|e| fail(e.into()))?;
                     w.open_table(INDEX).map_err(|e| fail(e.into()))?;
                 }
@@ -105,6 +113,28 @@ impl FeatureStore {
             }
         }
         Ok(store)
+    }
+
+    /// Refuses a store whose records are of another format than this build's.
+    fn check_record_version(&self) -> Result<(), ProtocolError> {
+        let fail = |e: redb::Error| store_error(&self.path, e);
+        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
+        let meta = r.open_table(META).map_err(|e| fail(e.into()))?;
+        let found = match meta.get(RECORD_VERSION_KEY).map_err(|e| fail(e.into()))? {
+            Some(v) => v.value().to_owned(),
+            None => "1".to_owned(),
+        };
+        if found == VERSION.to_string() {
+            return Ok(());
+        }
+        Err(ProtocolError::Store {
+            path: self.path.clone(),
+            problem: format!(
+                "written by an older build in record format {found}; this build reads format \
+                 {VERSION} (format 2 added the per-step progress targets of the progress \
+                 monitor). Its trajectories cannot be read: train again with another --out"
+            ),
+        })
     }
 
     fn stored_identity(&self) -> Result<Option<serde_json::Value>, ProtocolError> {

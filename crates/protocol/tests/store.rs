@@ -27,6 +27,7 @@ fn trajectory(episode_id: u64, round: u32, steps: usize) -> Trajectory {
             maps: (0..steps * tokens).map(|i| f32::from(i % 7 == 0)).collect(),
             prev_actions: (0..steps).map(|i| (i % 5) as u8).collect(),
             expert_actions: (0..steps).map(|i| (i % 4) as u8).collect(),
+            progress: (0..steps).map(|i| i as f32 / steps as f32).collect(),
         },
     }
 }
@@ -86,4 +87,34 @@ fn committed_trajectories_come_back_and_other_identities_are_refused() {
     std::fs::write(&junk, vec![0x5a; 100_000]).unwrap();
     let err = FeatureStore::open(&junk, &id).unwrap_err().to_string();
     assert!(err.contains("junk.redb"), "{err}");
+}
+
+#[test]
+fn a_store_written_before_the_progress_targets_is_refused_with_what_to_do() {
+    use redb::{Database, TableDefinition};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("store.redb");
+    let id = json!({"model": {"kind": "cma"}, "seed": 0});
+    let store = FeatureStore::open(&path, &id).unwrap();
+    store.put_all(&[trajectory(1, 0, 3)]).unwrap();
+    drop(store);
+    // An older build wrote no record version (its records were format 1).
+    {
+        let db = Database::open(&path).unwrap();
+        let w = db.begin_write().unwrap();
+        {
+            let meta: TableDefinition<&str, &str> = TableDefinition::new("meta");
+            let mut meta = w.open_table(meta).unwrap();
+            meta.remove("record_version").unwrap();
+        }
+        w.commit().unwrap();
+    }
+    let err = FeatureStore::open(&path, &id).unwrap_err().to_string();
+    assert!(
+        err.contains("store.redb")
+            && err.contains("record format 1")
+            && err.contains("format 2")
+            && err.contains("another --out"),
+        "{err}"
+    );
 }

@@ -12,6 +12,7 @@ use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
 pub fn run(a: &TrainArgs) -> Result<()> {
     let model = ModelConfig {
         map_position: MapPosition::from_name(&a.map_position)?,
+        progress_monitor: a.progress_monitor,
         ..model_config(&a.model, a.ablation.as_deref(), a.preset)?
     };
     model.validate()?;

@@ -48,6 +48,10 @@ pub fn episode(
         features,
         maps,
         prev_actions: prev,
+        // A steady walk to the goal (read only by a model with the progress monitor).
+        progress: (0..expert.len())
+            .map(|s| s as f32 / expert.len() as f32)
+            .collect(),
         expert_actions: expert,
     }
 }
