@@ -221,58 +221,33 @@ fn learned_agent_errors_are_clear() {
         err.contains(&d("none")) && err.contains("no such split file or directory"),
         "{err}"
     );
-    let err = sasra_fails(&[
-        "train",
-        "--model",
-        "cma",
-        "--ablation",
-        "no-sm",
-        "--split",
-        &d("none"),
-        "--scenes",
-        &d("none"),
-        "--out",
-        &d("bad"),
-        "--iterations",
-        "1",
-    ]);
+    // A model option that the model does not take, refused before anything is read.
+    let train_refused = |flags: &[&str]| {
+        let (none, bad) = (d("none"), d("bad"));
+        let (none, bad) = (none.as_str(), bad.as_str());
+        let tail = [
+            "--split",
+            none,
+            "--scenes",
+            none,
+            "--out",
+            bad,
+            "--iterations",
+            "1",
+        ];
+        sasra_fails(&[&["train"][..], flags, &tail[..]].concat())
+    };
+    let err = train_refused(&["--model", "cma", "--ablation", "no-sm"]);
     assert!(
         err.contains("`ablation`") && err.contains("sasra only, not cma"),
         "{err}"
     );
-    let err = sasra_fails(&[
-        "train",
-        "--model",
-        "cma",
-        "--map-position",
-        "directional",
-        "--split",
-        &d("none"),
-        "--scenes",
-        &d("none"),
-        "--out",
-        &d("bad"),
-        "--iterations",
-        "1",
-    ]);
+    let err = train_refused(&["--model", "cma", "--map-position", "directional"]);
     assert!(
         err.contains("`map_position`") && err.contains("needs a model that reads the map"),
         "{err}"
     );
-    let err = sasra_fails(&[
-        "train",
-        "--model",
-        "seq2seq",
-        "--progress-monitor",
-        "--split",
-        &d("none"),
-        "--scenes",
-        &d("none"),
-        "--out",
-        &d("bad"),
-        "--iterations",
-        "1",
-    ]);
+    let err = train_refused(&["--model", "seq2seq", "--progress-monitor"]);
     assert!(
         err.contains("`progress_monitor`") && err.contains("cma and cma-sm only, not seq2seq"),
         "{err}"
