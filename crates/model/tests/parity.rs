@@ -120,7 +120,14 @@ fn net(model: &Model) -> &SasraNet {
 }
 
 fn episodes(cfg: &ModelConfig) -> Vec<EpisodeData> {
-    cases()["episodes"]
+    episodes_of(cases(), cfg)
+}
+
+/// The fixture's episodes: features, previous and expert actions, and the maps and the
+/// progress targets where the case holds them (SASRA's has maps, the baselines' progress).
+fn episodes_of(cases: &Value, cfg: &ModelConfig) -> Vec<EpisodeData> {
+    let optional = |e: &Value, key: &str| e.get(key).map(floats).unwrap_or_default();
+    cases["episodes"]
         .as_array()
         .expect("episodes")
         .iter()
@@ -135,10 +142,10 @@ fn episodes(cfg: &ModelConfig) -> Vec<EpisodeData> {
                     rgb: floats(&e["rgb"]),
                     depth: floats(&e["depth"]),
                 },
-                maps: floats(&e["maps"]),
+                maps: optional(e, "maps"),
                 prev_actions: ints(&e["prev_actions"]),
+                progress: optional(e, "progress"),
                 expert_actions,
-                progress: Vec::new(),
             }
         })
         .collect()
@@ -559,29 +566,7 @@ impl Baseline {
     }
 
     fn episodes(&self) -> Vec<EpisodeData> {
-        let cfg = &self.cfg;
-        self.cases["episodes"]
-            .as_array()
-            .expect("episodes")
-            .iter()
-            .map(|e| {
-                let expert_actions: Vec<u8> = ints(&e["expert_actions"]);
-                EpisodeData {
-                    instruction: ints(&e["instruction"]),
-                    features: FrameFeatures {
-                        frames: expert_actions.len(),
-                        rgb_channels: cfg.rgb_channels,
-                        depth_channels: cfg.depth_channels,
-                        rgb: floats(&e["rgb"]),
-                        depth: floats(&e["depth"]),
-                    },
-                    maps: Vec::new(),
-                    prev_actions: ints(&e["prev_actions"]),
-                    progress: floats(&e["progress"]),
-                    expert_actions,
-                }
-            })
-            .collect()
+        episodes_of(&self.cases, &self.cfg)
     }
 }
 
