@@ -884,6 +884,23 @@ class BaselineTrainer(Trainer):
         return loss.item()
 
 
+def parity_episodes(cfg, gen, extra):
+    """The parity fixtures' two episodes: instruction, expert and previous actions, random RGB
+    and depth features from `gen`, then `extra(t)`'s entries (drawn after them, in that order,
+    so every fixture draws its inputs as it always has)."""
+    episodes = []
+    for ins, ex in zip([[5, 9, 33, 7, 12, 3, 21], [14, 2, 39, 8, 0, 0]],
+                       [[1, 1, 2, 1, 3], [2, 0, 0]]):
+        t = len(ex)
+        e = dict(
+            instruction=ins, expert=ex, prev=[0] + [a + 1 for a in ex[:-1]],
+            rgb=torch.randn(t, cfg["rgb_channels"], RGB_GRID, RGB_GRID, generator=gen),
+            depth=torch.rand(t, cfg["depth_channels"], DEPTH_GRID, DEPTH_GRID, generator=gen))
+        e.update(extra(t))
+        episodes.append(e)
+    return episodes
+
+
 def write_baseline_parity(outdir, kind):
     """tests/data/parity/<kind>/: config.json, checkpoint.safetensors and cases.json (inputs,
     the logits of the valid steps, stepping, the loss and two clipped Adam steps)."""
@@ -898,16 +915,10 @@ def write_baseline_parity(outdir, kind):
         json.dump(cfg, f, indent=2)
         f.write("\n")
     write_safetensors(os.path.join(outdir, "checkpoint.safetensors"), baseline_burn_names(model))
-    instructions = [[5, 9, 33, 7, 12, 3, 21], [14, 2, 39, 8, 0, 0]]
-    experts = [[1, 1, 2, 1, 3], [2, 0, 0]]
-    episodes = []
-    for ins, ex in zip(instructions, experts):
-        t = len(ex)
-        episodes.append(dict(
-            instruction=ins, expert=ex, prev=[0] + [a + 1 for a in ex[:-1]],
-            rgb=torch.randn(t, cfg["rgb_channels"], RGB_GRID, RGB_GRID, generator=gen),
-            depth=torch.rand(t, cfg["depth_channels"], DEPTH_GRID, DEPTH_GRID, generator=gen),
-            maps=torch.zeros(t, 0), progress=torch.rand(t, generator=gen) * 1.5 - 0.5))
+    episodes = parity_episodes(cfg, gen, lambda t: dict(
+        maps=torch.zeros(t, 0), progress=torch.rand(t, generator=gen) * 1.5 - 0.5))
+    instructions = [e["instruction"] for e in episodes]
+    experts = [e["expert"] for e in episodes]
     batch = episode_batch(cfg, episodes)
     lengths, t = batch["lengths"], batch["steps"]
     batch["progress"] = torch.zeros(len(episodes), t)
@@ -1085,16 +1096,10 @@ def write_parity(outdir):
     write_safetensors(os.path.join(outdir, "backbones.safetensors"), backbone_names(backbones))
 
     n_tok, c_map = cfg["map_tokens_per_side"] ** 2, cfg["map_channels"]
-    instructions = [[5, 9, 33, 7, 12, 3, 21], [14, 2, 39, 8, 0, 0]]
-    experts = [[1, 1, 2, 1, 3], [2, 0, 0]]
-    episodes = []
-    for ins, ex in zip(instructions, experts):
-        t = len(ex)
-        episodes.append(dict(
-            instruction=ins, expert=ex, prev=[0] + [a + 1 for a in ex[:-1]],
-            rgb=torch.randn(t, cfg["rgb_channels"], RGB_GRID, RGB_GRID, generator=gen),
-            depth=torch.rand(t, cfg["depth_channels"], DEPTH_GRID, DEPTH_GRID, generator=gen),
-            maps=(torch.rand(t, n_tok, c_map, generator=gen) < 0.3).float()))
+    episodes = parity_episodes(cfg, gen, lambda t: dict(
+        maps=(torch.rand(t, n_tok, c_map, generator=gen) < 0.3).float()))
+    instructions = [e["instruction"] for e in episodes]
+    experts = [e["expert"] for e in episodes]
     batch = episode_batch(cfg, episodes)
     cases = {"generator": "tools/sasra_torch.py --write-parity", "torch": torch.__version__}
     cases["episodes"] = [dict(instruction=e["instruction"], expert_actions=e["expert"],

@@ -10,33 +10,32 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     let dir = temp_dir("agent-e2e");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
     tiny_bench(&dir.join("bench"), 1);
-    let train = |out_dir: &str, env: &[(&str, &str)]| {
-        sasra_with_env(
-            &[
-                "train",
-                "--model",
-                "cma",
-                "--preset",
-                "tiny",
-                "--split",
-                &d("bench/train"),
-                "--scenes",
-                &d("bench/scenes"),
-                "--out",
-                &d(out_dir),
-                "--episodes",
-                "2",
-                "--iterations",
-                "2",
-                "--batch-size",
-                "2",
-            ],
-            env,
-        )
+    let train = |out_dir: &str, flags: &[&str], env: &[(&str, &str)]| {
+        let (split, scenes, out) = (d("bench/train"), d("bench/scenes"), d(out_dir));
+        let args = [
+            "train",
+            "--model",
+            "cma",
+            "--preset",
+            "tiny",
+            "--split",
+            &split,
+            "--scenes",
+            &scenes,
+            "--out",
+            &out,
+            "--episodes",
+            "2",
+            "--iterations",
+            "2",
+            "--batch-size",
+            "2",
+        ];
+        sasra_with_env(&[&args[..], flags].concat(), env)
     };
-    let out = train("run", &[]);
+    let out = train("run", &[], &[]);
     // The same run on one rayon thread writes the same checkpoint, byte for byte.
-    train("run-1-thread", &[("RAYON_NUM_THREADS", "1")]);
+    train("run-1-thread", &[], &[("RAYON_NUM_THREADS", "1")]);
     assert!(
         std::fs::read(dir.join("run/checkpoint.safetensors")).unwrap()
             == std::fs::read(dir.join("run-1-thread/checkpoint.safetensors")).unwrap(),
@@ -60,24 +59,7 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     // walks carry its targets.
     let config = std::fs::read_to_string(dir.join("run/config.json")).unwrap();
     assert!(!config.contains("progress_monitor"), "{config}");
-    sasra(&[
-        "train",
-        "--model",
-        "cma",
-        "--progress-monitor",
-        "--preset",
-        "tiny",
-        "--split",
-        &d("bench/train"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("run-pm"),
-        "--episodes",
-        "2",
-        "--iterations",
-        "1",
-    ]);
+    train("run-pm", &["--progress-monitor"], &[]);
     let config = std::fs::read_to_string(dir.join("run-pm/config.json")).unwrap();
     assert!(config.contains("\"progress_monitor\": true"), "{config}");
 

@@ -89,10 +89,10 @@ pub fn bench_train_kind(
     steps: usize,
 ) -> Result<BenchReport, ModelError> {
     if steps < 2 {
-        return Err(ModelError::Input {
-            field: "steps",
-            message: format!("benchmark episodes of {steps} steps: expected at least 2"),
-        });
+        return Err(ModelError::input(
+            "steps",
+            format!("benchmark episodes of {steps} steps: expected at least 2"),
+        ));
     }
     backend::tune_allocator();
     let cfg = ModelConfig::preset(kind, None, preset)?;

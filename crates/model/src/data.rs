@@ -332,8 +332,6 @@ pub struct EpisodeBatch {
     pub weights: Tensor<2>,
     /// `[B, T]` progress targets (0 in padding), with `progress_monitor` only.
     pub progress: Option<Tensor<2>>,
-    /// `[B, T]` 1 at valid steps, 0 in padding, with `progress_monitor` only.
-    pub valid: Option<Tensor<2>>,
 }
 
 impl EpisodeBatch {
@@ -362,7 +360,6 @@ impl EpisodeBatch {
         let mut expert = vec![0i64; b * t];
         let mut weights = vec![0f32; b * t];
         let mut progress = vec![0f32; b * t];
-        let mut valid_steps = vec![0f32; b * t];
         for (i, e) in episodes.iter().enumerate() {
             rgb.extend_from_slice(&e.features.rgb);
             depth.extend_from_slice(&e.features.depth);
@@ -380,14 +377,9 @@ impl EpisodeBatch {
                 };
                 if cfg.progress_monitor {
                     progress[i * t + s] = e.progress[s];
-                    valid_steps[i * t + s] = 1.0;
                 }
             }
         }
-        let pm = |values: Vec<f32>| {
-            cfg.progress_monitor
-                .then(|| Tensor::from_data(TensorData::new(values, [b, t]), device))
-        };
         let n_tok = cfg.map_tokens();
         Ok(Self {
             batch: b,
@@ -411,8 +403,9 @@ impl EpisodeBatch {
             prev_actions: Tensor::from_data(TensorData::new(prev, [b, t]), device),
             expert_actions: Tensor::from_data(TensorData::new(expert, [b, t]), device),
             weights: Tensor::from_data(TensorData::new(weights, [b, t]), device),
-            progress: pm(progress),
-            valid: pm(valid_steps),
+            progress: cfg
+                .progress_monitor
+                .then(|| Tensor::from_data(TensorData::new(progress, [b, t]), device)),
         })
     }
 }

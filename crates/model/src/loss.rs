@@ -29,7 +29,9 @@ pub fn inflection_loss(logits: Tensor<3>, batch: &EpisodeBatch) -> Tensor<1> {
 /// every valid step of the batch, so a caller divides by the batch's steps (a shard, by the
 /// whole batch's).
 pub fn progress_loss_sum(predicted: Tensor<2>, batch: &EpisodeBatch) -> Option<Tensor<1>> {
-    let (target, valid) = (batch.progress.clone()?, batch.valid.clone()?);
+    let target = batch.progress.clone()?;
+    // The valid steps are those with a loss weight (padding has 0).
+    let valid = batch.weights.clone().greater_elem(0.0).float();
     let err = (predicted - target) * valid;
     Some((err.clone() * err).sum().mul_scalar(PROGRESS_MONITOR_ALPHA))
 }

@@ -11,6 +11,20 @@ use crate::data::{EpisodeBatch, EpisodeData};
 use crate::loss::{inflection_loss, progress_loss_sum};
 use crate::{tensor_to_vec, Model, ModelConfig, ModelError};
 
+/// The training objective of `batch`, a part of a training batch that holds `share` of its
+/// episodes and `total_steps` valid steps in all: the inflection loss times `share`, plus the
+/// progress monitor's squared errors summed over the part and divided by `total_steps` (VLN-CE's
+/// `AuxLosses.reduce` takes the mean over every valid step of the whole batch), so that the
+/// parts' objectives add up to the whole batch's.
+fn objective(model: &Model, batch: &EpisodeBatch, share: f32, total_steps: usize) -> Tensor<1> {
+    let (logits, progress) = model.forward_training(batch);
+    let loss = inflection_loss(logits, batch).mul_scalar(share);
+    match progress.and_then(|p| progress_loss_sum(p, batch)) {
+        Some(pm) => loss + pm.div_scalar(total_steps as f32),
+        None => loss,
+    }
+}
+
 /// The learning rate over iterations.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -200,12 +214,8 @@ impl Trainer {
     pub fn loss(&self, episodes: &[EpisodeData]) -> Result<f32, ModelError> {
         let model = self.model.valid();
         let batch = EpisodeBatch::new(model.config(), episodes, &model.device())?;
-        let (logits, progress) = model.forward_training(&batch);
-        let mut loss = inflection_loss(logits, &batch);
-        if let Some(pm) = progress.and_then(|p| progress_loss_sum(p, &batch)) {
-            let steps: usize = batch.lengths.iter().sum();
-            loss = loss + pm.div_scalar(steps as f32);
-        }
+        let steps = batch.lengths.iter().sum();
+        let loss = objective(&model, &batch, 1.0, steps);
         Ok(tensor_to_vec(loss)?.first().copied().unwrap_or(f32::NAN))
     }
 
@@ -235,18 +245,12 @@ impl Trainer {
         }
         let bounds = shard_bounds(episodes, shards);
         let total = episodes.len() as f32;
-        let total_steps = episodes.iter().map(EpisodeData::steps).sum::<usize>() as f32;
+        let total_steps = episodes.iter().map(EpisodeData::steps).sum::<usize>();
         let shard = |range: std::ops::Range<usize>| -> Result<(f32, GradientsParams), ModelError> {
             let replica = self.model.clone().fork(&self.model.device());
             let part = &episodes[range];
             let batch = EpisodeBatch::new(replica.config(), part, &replica.device())?;
-            let (logits, progress) = replica.forward_training(&batch);
-            let mut loss = inflection_loss(logits, &batch).mul_scalar(part.len() as f32 / total);
-            // The progress monitor's mean is over the whole batch's steps (VLN-CE's
-            // `AuxLosses.reduce`), so each shard adds its sum over that count.
-            if let Some(pm) = progress.and_then(|p| progress_loss_sum(p, &batch)) {
-                loss = loss + pm.div_scalar(total_steps);
-            }
+            let loss = objective(&replica, &batch, part.len() as f32 / total, total_steps);
             let value = tensor_to_vec(loss.clone())?
                 .first()
                 .copied()

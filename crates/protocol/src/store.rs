@@ -89,9 +89,9 @@ impl FeatureStore {
             db,
             path: path.to_path_buf(),
         };
-        match store.stored_identity()? {
-            Some(stored) => {
-                store.check_record_version()?;
+        match store.stored_meta()? {
+            Some((stored, record_version)) => {
+                store.check_record_version(&record_version)?;
                 crate::config::check_same(path, "feature store", &stored, identity)?;
             }
             None => {
@@ -115,15 +115,8 @@ impl FeatureStore {
         Ok(store)
     }
 
-    /// Refuses a store whose records are of another format than this build's.
-    fn check_record_version(&self) -> Result<(), ProtocolError> {
-        let fail = |e: redb::Error| store_error(&self.path, e);
-        let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
-        let meta = r.open_table(META).map_err(|e| fail(e.into()))?;
-        let found = match meta.get(RECORD_VERSION_KEY).map_err(|e| fail(e.into()))? {
-            Some(v) => v.value().to_owned(),
-            None => "1".to_owned(),
-        };
+    /// Refuses a store whose records are in format `found`, not this build's.
+    fn check_record_version(&self, found: &str) -> Result<(), ProtocolError> {
         if found == VERSION.to_string() {
             return Ok(());
         }
@@ -137,7 +130,9 @@ impl FeatureStore {
         })
     }
 
-    fn stored_identity(&self) -> Result<Option<serde_json::Value>, ProtocolError> {
+    /// The identity and the record format the meta table holds (format "1" where it names
+    /// none: stores written before format 2), in one read; `None` for a new file.
+    fn stored_meta(&self) -> Result<Option<(serde_json::Value, String)>, ProtocolError> {
         let fail = |e: redb::Error| store_error(&self.path, e);
         let r = self.db.begin_read().map_err(|e| fail(e.into()))?;
         let meta = match r.open_table(META) {
@@ -148,12 +143,15 @@ impl FeatureStore {
         let Some(text) = meta.get(IDENTITY_KEY).map_err(|e| fail(e.into()))? else {
             return Ok(None);
         };
-        serde_json::from_str(text.value())
-            .map(Some)
-            .map_err(|e| ProtocolError::Store {
-                path: self.path.clone(),
-                problem: format!("identity: {e}"),
-            })
+        let identity = serde_json::from_str(text.value()).map_err(|e| ProtocolError::Store {
+            path: self.path.clone(),
+            problem: format!("identity: {e}"),
+        })?;
+        let version = match meta.get(RECORD_VERSION_KEY).map_err(|e| fail(e.into()))? {
+            Some(v) => v.value().to_owned(),
+            None => "1".to_owned(),
+        };
+        Ok(Some((identity, version)))
     }
 
     /// The database file.
