@@ -7,16 +7,17 @@ use std::path::Path;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::pool::{AdaptiveAvgPool2d, AdaptiveAvgPool2dConfig};
-use burn::nn::{PaddingConfig2d, Relu};
+use burn::nn::PaddingConfig2d;
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::config::{BackboneKind, DEPTH_GRID, RGB_GRID};
+use crate::conv::conv2d_relu;
 use crate::data::{FrameFeatures, StepObs};
 use crate::resnet::{DepthResNet, ResNet};
 use crate::{seeded, tensor_to_vec, ModelConfig, ModelError};
 
-/// A small strided CNN: three 3x3 stride-2 convolutions (padding 1) with ReLU, then adaptive
-/// average pooling to a `grid x grid` map. `[batch, in, S, S]` -> `[batch, out, grid, grid]`.
+/// A small strided CNN: three 3x3 stride-2 convolutions (padding 1) with ReLU (each one fused
+/// operation on the CPU, [`conv2d_relu`]), then adaptive average pooling to a `grid x grid` map. `[batch, in, S, S]` -> `[batch, out, grid, grid]`.
 #[derive(Module, Debug)]
 pub struct SmallCnn {
     /// `in -> width`.
@@ -27,8 +28,6 @@ pub struct SmallCnn {
     pub conv3: Conv2d,
     /// Adaptive average pool to the output grid.
     pub pool: AdaptiveAvgPool2d,
-    /// ReLU after each conv.
-    pub relu: Relu,
 }
 
 impl SmallCnn {
@@ -51,15 +50,14 @@ impl SmallCnn {
             conv2: conv(width, 2 * width),
             conv3: conv(2 * width, out_channels),
             pool: AdaptiveAvgPool2dConfig::new([grid, grid]).init(),
-            relu: Relu::new(),
         }
     }
 
     /// `[batch, in, S, S]` -> `[batch, out, grid, grid]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        let x = self.relu.forward(self.conv1.forward(x));
-        let x = self.relu.forward(self.conv2.forward(x));
-        let x = self.relu.forward(self.conv3.forward(x));
+        let x = conv2d_relu(&self.conv1, x);
+        let x = conv2d_relu(&self.conv2, x);
+        let x = conv2d_relu(&self.conv3, x);
         self.pool.forward(x)
     }
 }

@@ -127,7 +127,7 @@ pub fn exp(x: f32) -> f32 {
 }
 
 /// `sum(a)` with eight partial sums (so that it vectorises).
-fn sum(a: &[f32]) -> f32 {
+pub(crate) fn sum(a: &[f32]) -> f32 {
     sum_of(a, a, |x, _| x)
 }
 
@@ -204,7 +204,7 @@ fn sum_of(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> f32) -> f32 {
 }
 
 /// Whether `x` lives on Flex (with or without autodiff), where the fused kernels run.
-fn on_flex<const D: usize>(x: &Tensor<D>) -> bool {
+pub(crate) fn on_flex<const D: usize>(x: &Tensor<D>) -> bool {
     matches!(
         x.device().without_autodiff().as_dispatch(),
         DispatchDevice::Flex(_)
@@ -301,17 +301,38 @@ fn matmul(
     n: usize,
     k: usize,
     lhs: &[f32],
+    lhs_strides: (usize, usize),
+    rhs: &[f32],
+    rhs_strides: (usize, usize),
+    dst: &mut [f32],
+) {
+    matmul_into((m, n, k), lhs, lhs_strides, rhs, rhs_strides, dst, false);
+}
+
+/// `dst = lhs * rhs`, or `dst += lhs * rhs` with `accumulate`, for `(m, n, k)`: `m x k` by
+/// `k x n` matrices given by their (row, column) strides, into a row-major `m x n` `dst`, with
+/// the `gemm` crate on the calling thread. Empty products leave `dst` as it is (or zero it).
+pub(crate) fn matmul_into(
+    (m, n, k): (usize, usize, usize),
+    lhs: &[f32],
     (lhs_rs, lhs_cs): (usize, usize),
     rhs: &[f32],
     (rhs_rs, rhs_cs): (usize, usize),
     dst: &mut [f32],
+    accumulate: bool,
 ) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            dst[..m * n].fill(0.0);
+        }
+        return;
+    }
     let last = |rs: usize, cs: usize, rows: usize, cols: usize| (rows - 1) * rs + (cols - 1) * cs;
     assert!(
-        m > 0
-            && n > 0
-            && k > 0
-            && dst.len() >= m * n
+        dst.len() >= m * n
             && lhs.len() > last(lhs_rs, lhs_cs, m, k)
             && rhs.len() > last(rhs_rs, rhs_cs, k, n),
         "matmul: slices too short for their strides"
@@ -328,14 +349,14 @@ fn matmul(
             dst.as_mut_ptr(),
             1,
             n as isize,
-            false,
+            accumulate,
             lhs.as_ptr(),
             lhs_cs as isize,
             lhs_rs as isize,
             rhs.as_ptr(),
             rhs_cs as isize,
             rhs_rs as isize,
-            0.0,
+            if accumulate { 1.0 } else { 0.0 },
             1.0,
             false,
             false,

@@ -20,6 +20,7 @@ pub mod bench;
 pub mod blocks;
 pub mod checkpoint;
 pub mod config;
+pub mod conv;
 pub mod data;
 mod error;
 pub mod fused;
@@ -37,7 +38,7 @@ pub use burn;
 pub use burn::tensor::Device;
 
 pub use backbone::{Backbones, SmallCnn};
-pub use bench::{bench_train, bench_train_kind, BenchReport};
+pub use bench::{bench_encoders, bench_train, bench_train_kind, BenchReport, EncoderBenchReport};
 pub use blocks::LanguageEncoder;
 pub use checkpoint::{
     file_digest, fnv1a, load_checkpoint, load_checkpoint_on, read_config, save_checkpoint,
