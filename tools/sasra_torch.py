@@ -1009,6 +1009,79 @@ def bench(preset_name, threads):
                 threads=threads)
 
 
+BENCH_ENCODE_FRAMES = 160  # bench.rs BENCH_ENCODE_FRAMES
+BENCH_PRETRAIN_BATCH = 32  # bench.rs BENCH_PRETRAIN_BATCH
+PATCH_CLASSES, ROOM_TYPES, LAYOUT_CELLS, RAYS = 40, 8, 64, 5  # pretrain.rs
+
+
+class PretrainNet(nn.Module):
+    """crates/model/src/pretrain.rs PretrainNet: the backbones with the four pretraining heads."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        self.backbones = Backbones(cfg)
+        cd = cfg["depth_channels"] * DEPTH_GRID * DEPTH_GRID
+        self.patch_head = nn.Conv2d(cfg["rgb_channels"], PATCH_CLASSES, 1)
+        self.room_head = nn.Linear(cfg["rgb_channels"], ROOM_TYPES)
+        self.layout_head = nn.Linear(cd, LAYOUT_CELLS)
+        self.ray_head = nn.Linear(cd, RAYS)
+
+    def step_loss(self, rgb_u8, depth, patch_t, room, layout_t, rays_t):
+        """pretrain.rs PretrainTrainer::step's total loss, from the frames' bytes."""
+        rgb = torch.as_tensor(rgb_u8).permute(0, 3, 1, 2).float() / 255.0
+        fr = self.backbones.small_rgb(rgb)
+        fd = self.backbones.small_depth(torch.as_tensor(depth)[:, None])
+        n = fr.shape[0]
+        patch = self.patch_head(fr).reshape(n, -1)
+        room_logits = self.room_head(fr.mean(dim=(2, 3)))
+        flat = fd.reshape(n, -1)
+        bce = F.binary_cross_entropy_with_logits
+        return (bce(patch, patch_t) + F.cross_entropy(room_logits, room)
+                + bce(self.layout_head(flat), layout_t)
+                + F.mse_loss(torch.sigmoid(self.ray_head(flat)), rays_t))
+
+
+def bench_encoders(preset_name, threads, repeats=5):
+    """bench.rs bench_encoders, with the same JSON keys."""
+    torch.set_num_threads(threads)
+    cfg = preset(preset_name)
+    torch.manual_seed(1)
+    backbones = Backbones(cfg).eval()
+    rng = SplitMix64(5)
+    rgb, depth, _ = random_frames(cfg, BENCH_ENCODE_FRAMES, rng)
+    median = lambda xs: sorted(xs)[len(xs) // 2]  # noqa: E731
+    with torch.no_grad():
+        rgb_t = torch.as_tensor(rgb).permute(0, 3, 1, 2).float() / 255.0
+        depth_t = torch.as_tensor(depth)[:, None]
+
+        def encode():
+            start = time.perf_counter()
+            backbones.small_rgb(rgb_t), backbones.small_depth(depth_t)
+            return time.perf_counter() - start
+        encode()
+        encode_s = median([encode() for _ in range(repeats)])
+    net = PretrainNet(cfg).train()
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3)
+    b = BENCH_PRETRAIN_BATCH
+    gen = torch.Generator().manual_seed(6)
+    patch_t = (torch.rand(b, PATCH_CLASSES * 49, generator=gen) < 0.1).float()
+    room = torch.arange(b) % ROOM_TYPES
+    layout_t = (torch.rand(b, LAYOUT_CELLS, generator=gen) < 0.5).float()
+    rays_t = torch.rand(b, RAYS, generator=gen)
+
+    def step():
+        start = time.perf_counter()
+        opt.zero_grad()
+        net.step_loss(rgb[:b], depth[:b], patch_t, room, layout_t, rays_t).backward()
+        opt.step()
+        return time.perf_counter() - start
+    step()
+    pretrain_step_s = median([step() for _ in range(repeats)])
+    return dict(bench="encoders", preset=preset_name, frames=BENCH_ENCODE_FRAMES, encode_s=encode_s,
+                pretrain_batch=b, pretrain_step_s=pretrain_step_s,
+                framework=f"pytorch {torch.__version__}", threads=threads)
+
+
 def profile(preset_name, threads):
     """The breakdown that crates/model/tests/parity.rs `profile_quick` prints for burn."""
     torch.set_num_threads(threads)
@@ -1175,6 +1248,8 @@ def main():
                     help="with --params: the model")
     ap.add_argument("--params", action="store_true", help="print the parameter count only")
     ap.add_argument("--profile", action="store_true", help="time the parts of a training iteration")
+    ap.add_argument("--bench-encoders", action="store_true",
+                    help="time the backbones over 160 frames and a pretraining step (sasra bench encoders)")
     args = ap.parse_args()
     if args.write_parity:
         for kind in args.kinds.split(","):
@@ -1182,6 +1257,8 @@ def main():
                 write_parity(args.write_parity)
             else:
                 write_baseline_parity(os.path.join(args.write_parity, kind), kind)
+    elif args.bench_encoders:
+        print(json.dumps(bench_encoders(args.preset, args.threads)))
     elif args.profile:
         profile(args.preset, args.threads)
     elif args.params:

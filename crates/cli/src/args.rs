@@ -583,6 +583,9 @@ pub enum BenchTarget {
     /// One training iteration (batch 8, episodes of 20 steps) and one batch-1 inference step
     /// of a model at --preset; needs no scene.
     Train,
+    /// The frozen backbones' forward over 160 frames and one pretraining step (batch 32) at
+    /// --preset; needs no scene. Same JSON keys as `tools/sasra_torch.py --bench-encoders`.
+    Encoders,
 }
 
 #[derive(Debug, Args)]
@@ -594,7 +597,7 @@ pub struct BenchArgs {
     /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
     #[arg(long, value_enum, default_value_t = UpArg::Y)]
     pub up: UpArg,
-    /// Model sizes (train only).
+    /// Model sizes (train and encoders only).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,
     /// The model (train only): sasra, seq2seq, cma, seq2seq-sm or cma-sm.

@@ -242,7 +242,7 @@ fn learned_agent_errors_are_clear() {
 }
 
 #[test]
-fn bench_map_and_train_print_one_json_line() {
+fn bench_map_train_and_encoders_print_one_json_line() {
     let dir = temp_dir("agent-bench");
     let house = dir.join("h0").to_string_lossy().into_owned();
     sasra(&["scene", "gen", "--seed", "0", "--out", &house]);
@@ -253,6 +253,15 @@ fn bench_map_and_train_print_one_json_line() {
     let line = sasra(&["bench", "train", "--preset", "tiny"]);
     let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
     for key in ["iteration_s", "step_ms", "params"] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+    }
+    // The keys tools/sasra_torch.py --bench-encoders prints too.
+    let line = sasra(&["bench", "encoders", "--preset", "tiny"]);
+    let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    assert_eq!(v["bench"], "encoders");
+    assert_eq!(v["frames"], 160);
+    assert_eq!(v["pretrain_batch"], 32);
+    for key in ["encode_s", "pretrain_step_s"] {
         assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -67,6 +67,18 @@ pub fn random_frames(
         .collect()
 }
 
+/// [`random_frames`] as the backbones' inputs.
+pub fn observations(frames: &[(Vec<u8>, Vec<f32>, Vec<f32>)]) -> Vec<StepObs<'_>> {
+    frames
+        .iter()
+        .map(|(r, d, m)| StepObs {
+            rgb: r,
+            depth: d,
+            map: m,
+        })
+        .collect()
+}
+
 fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
@@ -121,14 +133,7 @@ pub fn bench_train_kind(
         let start = Instant::now();
         let mut episodes = Vec::with_capacity(BENCH_EPISODES);
         for (e, (ins, prev, expert)) in episodes_input.iter().enumerate() {
-            let obs: Vec<StepObs> = frames[e * steps..(e + 1) * steps]
-                .iter()
-                .map(|(r, d, m)| StepObs {
-                    rgb: r,
-                    depth: d,
-                    map: m,
-                })
-                .collect();
+            let obs = observations(&frames[e * steps..(e + 1) * steps]);
             let features = backbones.encode_frames(&obs)?;
             let maps = obs.iter().flat_map(|o| o.map.iter().copied()).collect();
             episodes.push(EpisodeData {
@@ -173,5 +178,95 @@ pub fn bench_train_kind(
         steps,
         map_tokens: cfg.map_tokens(),
         shards,
+    })
+}
+
+/// Frames the encoder benchmark encodes in one call (a training iteration's 8 x 20).
+pub const BENCH_ENCODE_FRAMES: usize = 160;
+/// Frames per pretraining step in the encoder benchmark (`sasra pretrain`'s batch).
+pub const BENCH_PRETRAIN_BATCH: usize = 32;
+
+/// What `bench_encoders` measured: the same JSON keys as
+/// `python3 tools/sasra_torch.py --bench-encoders`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EncoderBenchReport {
+    /// Always `"encoders"`.
+    pub bench: String,
+    /// Preset name.
+    pub preset: String,
+    /// Frames per encoding call.
+    pub frames: usize,
+    /// Median seconds to encode `frames` frames with both frozen backbones (RGB and depth
+    /// through their CNNs, no gradients), inputs already tensors.
+    pub encode_s: f64,
+    /// Frames per pretraining step.
+    pub pretrain_batch: usize,
+    /// Median seconds of one pretraining step from the frames' bytes and targets (input
+    /// tensors, both encoders and the four heads: forward, the four losses, backward, Adam).
+    pub pretrain_step_s: f64,
+}
+
+impl EncoderBenchReport {
+    /// One JSON line.
+    pub fn to_json_line(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+}
+
+/// Times the backbones' forward over [`BENCH_ENCODE_FRAMES`] frames and one pretraining step
+/// over [`BENCH_PRETRAIN_BATCH`] frames at a preset, each the median of `repeats` runs after a
+/// warm-up, on random but seeded inputs.
+pub fn bench_encoders(preset: Preset, repeats: usize) -> Result<EncoderBenchReport, ModelError> {
+    use crate::pretrain::{
+        FrameTargets, PretrainNet, PretrainTrainer, LAYOUT_CELLS, PATCH_CELLS, PATCH_CLASSES, RAYS,
+        ROOM_TYPES,
+    };
+    backend::tune_allocator();
+    let cfg = ModelConfig::preset(ModelKind::Sasra, None, preset)?;
+    let mut rng = SplitMix64::new(5);
+    let frames = random_frames(&cfg, BENCH_ENCODE_FRAMES, &mut rng);
+    let obs = observations(&frames);
+    let cpu = backend::cpu();
+    let backbones = Backbones::new(&cfg, &cpu, 1)?;
+    let (rgb, depth) = backbones.input_tensors(&obs, &cpu)?;
+    let encode = || -> Result<f64, ModelError> {
+        let start = Instant::now();
+        let (fr, fd) = backbones.forward(rgb.clone(), depth.clone());
+        crate::tensor_to_vec(fr)?;
+        crate::tensor_to_vec(fd)?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    encode()?;
+    let encode_s = median((0..repeats).map(|_| encode()).collect::<Result<_, _>>()?);
+
+    let batch = &obs[..BENCH_PRETRAIN_BATCH];
+    let targets: Vec<FrameTargets> = (0..BENCH_PRETRAIN_BATCH)
+        .map(|i| FrameTargets {
+            patch: (0..PATCH_CLASSES * PATCH_CELLS)
+                .map(|_| (rng.next_f32() < 0.1) as u8 as f32)
+                .collect(),
+            room: Some(i % ROOM_TYPES),
+            layout: (0..LAYOUT_CELLS)
+                .map(|_| (rng.next_f32() < 0.5) as u8 as f32)
+                .collect(),
+            rays: (0..RAYS).map(|_| rng.next_f32()).collect(),
+        })
+        .collect();
+    let net = PretrainNet::new(&cfg, &backend::train_device(), 1, true)?;
+    let mut trainer = PretrainTrainer::new(net, 1e-3);
+    let mut step = || -> Result<f64, ModelError> {
+        let start = Instant::now();
+        trainer.step(batch, &targets)?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    step()?;
+    let pretrain_step_s = median((0..repeats).map(|_| step()).collect::<Result<_, _>>()?);
+    Ok(EncoderBenchReport {
+        bench: "encoders".into(),
+        preset: preset.name().into(),
+        frames: BENCH_ENCODE_FRAMES,
+        encode_s,
+        pretrain_batch: BENCH_PRETRAIN_BATCH,
+        pretrain_step_s,
     })
 }

@@ -454,14 +454,7 @@ fn profile_quick() {
     let eps: Vec<EpisodeData> = frames
         .chunks(BENCH_STEPS)
         .map(|ep| {
-            let obs: Vec<StepObs> = ep
-                .iter()
-                .map(|(r, d, m)| StepObs {
-                    rgb: r,
-                    depth: d,
-                    map: m,
-                })
-                .collect();
+            let obs = sasra_model::bench::observations(ep);
             let expert: Vec<u8> = (0..BENCH_STEPS).map(|s| (s % 4) as u8).collect();
             EpisodeData {
                 instruction: (0..60).map(|i| 2 + i as u32).collect(),

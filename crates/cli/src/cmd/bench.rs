@@ -30,6 +30,15 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         say!("{}", r.to_json_line());
         return Ok(());
     }
+    if a.target == BenchTarget::Encoders {
+        if a.scene.is_some() {
+            bail!("bench encoders takes no scene: it measures the backbones on seeded inputs");
+        }
+        let preset = super::train::model_preset(a.preset);
+        let r = pool.install(|| sasra_model::bench_encoders(preset, 5))?;
+        say!("{}", r.to_json_line());
+        return Ok(());
+    }
     let Some(scene) = &a.scene else {
         bail!(
             "bench {:?} needs a scene: a house directory, house.json or a mesh",
@@ -50,7 +59,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                     "cell_size_m": f64::from(r.cell_size_m * 1000.0).round() / 1000.0, "threads": 1 })
         }
         BenchTarget::Map => map(a, &world, &mut rng)?,
-        BenchTarget::Train => unreachable!("handled above"),
+        BenchTarget::Train | BenchTarget::Encoders => unreachable!("handled above"),
         BenchTarget::Expert => {
             let r = sasra_nav::bench_expert(&world.grid, &mut rng, a.seconds);
             json!({ "bench": "expert", "actions_per_s": r.actions_per_s, "field_build_ms": r.field_build_ms,

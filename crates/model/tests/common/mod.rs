@@ -3,7 +3,6 @@
 
 use sasra_model::{
     backend, Backbones, EpisodeData, FrameFeatures, ModelConfig, ModelKind, Preset, SplitMix64,
-    StepObs,
 };
 
 pub fn tiny(kind: ModelKind) -> ModelConfig {
@@ -18,14 +17,7 @@ pub fn features(
 ) -> (FrameFeatures, Vec<f32>) {
     let backbones = Backbones::new(cfg, &backend::cpu(), 5).expect("backbones");
     let frames = sasra_model::bench::random_frames(cfg, steps, rng);
-    let obs: Vec<StepObs> = frames
-        .iter()
-        .map(|(r, d, m)| StepObs {
-            rgb: r,
-            depth: d,
-            map: m,
-        })
-        .collect();
+    let obs = sasra_model::bench::observations(&frames);
     let feats = backbones.encode_frames(&obs).expect("encode");
     let maps = frames.iter().flat_map(|f| f.2.iter().copied()).collect();
     (feats, maps)
