@@ -373,11 +373,19 @@ class Backbones(nn.Module):
         self.small_rgb = SmallCnn(3, 16, cfg["rgb_channels"], RGB_GRID)
         self.small_depth = SmallCnn(1, 8, cfg["depth_channels"], DEPTH_GRID)
 
+    @staticmethod
+    def inputs(rgb_u8, depth):
+        """rgb [n, S, S, 3] uint8 (HWC), depth [n, S, S] float -> ([n, 3, S, S] in 0..1, [n, 1, S, S])."""
+        return torch.as_tensor(rgb_u8).permute(0, 3, 1, 2).float() / 255.0, torch.as_tensor(depth)[:, None]
+
+    def forward(self, rgb, depth):
+        """inputs() -> ([n, C_r, 7, 7], [n, C_d, 4, 4])."""
+        return self.small_rgb(rgb), self.small_depth(depth)
+
     @torch.no_grad()
     def encode(self, rgb_u8, depth):
         """rgb [n, S, S, 3] uint8 (HWC), depth [n, S, S] float -> ([n, C_r, 7, 7], [n, C_d, 4, 4])."""
-        rgb = torch.as_tensor(rgb_u8).permute(0, 3, 1, 2).float() / 255.0
-        return self.small_rgb(rgb), self.small_depth(torch.as_tensor(depth)[:, None])
+        return self(*self.inputs(rgb_u8, depth))
 
 
 # --------------------------------------------------------------------------------------------
@@ -963,6 +971,11 @@ def write_baseline_parity(outdir, kind):
 # The benchmark (crates/model/src/bench.rs, measured the same way).
 # --------------------------------------------------------------------------------------------
 
+def median(xs):
+    """bench.rs median: the element at len / 2 of the sorted values."""
+    return sorted(xs)[len(xs) // 2]
+
+
 def bench(preset_name, threads):
     torch.set_num_threads(threads)
     cfg = preset(preset_name)
@@ -1002,7 +1015,6 @@ def bench(preset_name, threads):
             model.step(state, fr, fd, torch.from_numpy(maps[s:s + 1]), [inputs[0][1][s]])
             if s > 0:
                 step_times.append((time.perf_counter() - start) * 1e3)
-    median = lambda xs: sorted(xs)[len(xs) // 2]  # noqa: E731  (bench.rs takes xs[len / 2])
     return dict(kind="sasra", preset=preset_name, iteration_s=median(times), step_ms=median(step_times),
                 params=num_params(model), episodes=BENCH_EPISODES, steps=BENCH_STEPS,
                 map_tokens=cfg["map_tokens_per_side"] ** 2, framework=f"pytorch {torch.__version__}",
@@ -1028,9 +1040,7 @@ class PretrainNet(nn.Module):
 
     def step_loss(self, rgb_u8, depth, patch_t, room, layout_t, rays_t):
         """pretrain.rs PretrainTrainer::step's total loss, from the frames' bytes."""
-        rgb = torch.as_tensor(rgb_u8).permute(0, 3, 1, 2).float() / 255.0
-        fr = self.backbones.small_rgb(rgb)
-        fd = self.backbones.small_depth(torch.as_tensor(depth)[:, None])
+        fr, fd = self.backbones(*self.backbones.inputs(rgb_u8, depth))
         n = fr.shape[0]
         patch = self.patch_head(fr).reshape(n, -1)
         room_logits = self.room_head(fr.mean(dim=(2, 3)))
@@ -1049,14 +1059,12 @@ def bench_encoders(preset_name, threads, repeats=5):
     backbones = Backbones(cfg).eval()
     rng = SplitMix64(5)
     rgb, depth, _ = random_frames(cfg, BENCH_ENCODE_FRAMES, rng)
-    median = lambda xs: sorted(xs)[len(xs) // 2]  # noqa: E731
     with torch.no_grad():
-        rgb_t = torch.as_tensor(rgb).permute(0, 3, 1, 2).float() / 255.0
-        depth_t = torch.as_tensor(depth)[:, None]
+        inputs = Backbones.inputs(rgb, depth)
 
         def encode():
             start = time.perf_counter()
-            backbones.small_rgb(rgb_t), backbones.small_depth(depth_t)
+            backbones(*inputs)
             return time.perf_counter() - start
         encode()
         encode_s = median([encode() for _ in range(repeats)])
@@ -1064,7 +1072,7 @@ def bench_encoders(preset_name, threads, repeats=5):
     opt = torch.optim.Adam(net.parameters(), lr=1e-3)
     b = BENCH_PRETRAIN_BATCH
     gen = torch.Generator().manual_seed(6)
-    patch_t = (torch.rand(b, PATCH_CLASSES * 49, generator=gen) < 0.1).float()
+    patch_t = (torch.rand(b, PATCH_CLASSES * RGB_GRID * RGB_GRID, generator=gen) < 0.1).float()
     room = torch.arange(b) % ROOM_TYPES
     layout_t = (torch.rand(b, LAYOUT_CELLS, generator=gen) < 0.5).float()
     rays_t = torch.rand(b, RAYS, generator=gen)

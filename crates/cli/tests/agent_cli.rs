@@ -1,9 +1,9 @@
-//! `sasra train`, `sasra eval` with a learned agent and `sasra bench map|train`, through the
+//! `sasra train`, `sasra eval` with a learned agent and `sasra bench map|train|encoders`, through the
 //! binary: a short run end to end, and the errors a user meets.
 
 mod common;
 
-use common::{refs, sasra, sasra_fails, sasra_with_env, temp_dir, tiny_bench};
+use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench, train_tiny};
 
 #[test]
 fn train_then_eval_a_learned_agent_end_to_end() {
@@ -11,27 +11,7 @@ fn train_then_eval_a_learned_agent_end_to_end() {
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
     tiny_bench(&dir.join("bench"), 1);
     let train = |out_dir: &str, flags: &[&str], env: &[(&str, &str)]| {
-        let (split, scenes, out) = (d("bench/train"), d("bench/scenes"), d(out_dir));
-        let args = [
-            "train",
-            "--model",
-            "cma",
-            "--preset",
-            "tiny",
-            "--split",
-            &split,
-            "--scenes",
-            &scenes,
-            "--out",
-            &out,
-            "--episodes",
-            "2",
-            "--iterations",
-            "2",
-            "--batch-size",
-            "2",
-        ];
-        sasra_with_env(&[&args[..], flags].concat(), env)
+        train_tiny(&dir.join("bench"), "cma", &dir.join(out_dir), flags, env)
     };
     let out = train("run", &[], &[]);
     // The same run on one rayon thread writes the same checkpoint, byte for byte.

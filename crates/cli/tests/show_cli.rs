@@ -2,32 +2,14 @@
 
 mod common;
 
-use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench};
+use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench, train_tiny};
 
 #[test]
 fn show_draws_each_step_of_an_episode_the_same_way_twice() {
     let dir = temp_dir("show");
     let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
     tiny_bench(&dir.join("bench"), 1);
-    sasra(&[
-        "train",
-        "--model",
-        "sasra",
-        "--preset",
-        "tiny",
-        "--split",
-        &d("bench/train"),
-        "--scenes",
-        &d("bench/scenes"),
-        "--out",
-        &d("run"),
-        "--episodes",
-        "2",
-        "--iterations",
-        "2",
-        "--batch-size",
-        "2",
-    ]);
+    train_tiny(&dir.join("bench"), "sasra", &dir.join("run"), &[], &[]);
     let show = |episode: &str, out: &str| {
         vec![
             "show".to_owned(),

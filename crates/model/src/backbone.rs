@@ -17,7 +17,8 @@ use crate::resnet::{DepthResNet, ResNet};
 use crate::{seeded, tensor_to_vec, ModelConfig, ModelError};
 
 /// A small strided CNN: three 3x3 stride-2 convolutions (padding 1) with ReLU (each one fused
-/// operation on the CPU, [`conv2d_relu`]), then adaptive average pooling to a `grid x grid` map. `[batch, in, S, S]` -> `[batch, out, grid, grid]`.
+/// operation on the CPU, [`conv2d_relu`]), then adaptive average pooling to a `grid x grid`
+/// map. `[batch, in, S, S]` -> `[batch, out, grid, grid]`.
 #[derive(Module, Debug)]
 pub struct SmallCnn {
     /// `in -> width`.

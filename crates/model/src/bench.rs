@@ -38,10 +38,15 @@ pub struct BenchReport {
     pub shards: usize,
 }
 
+/// A report as one JSON line.
+fn json_line(report: &impl Serialize) -> String {
+    serde_json::to_string(report).unwrap_or_default()
+}
+
 impl BenchReport {
     /// One JSON line.
     pub fn to_json_line(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
+        json_line(self)
     }
 }
 
@@ -82,6 +87,17 @@ pub fn observations(frames: &[(Vec<u8>, Vec<f32>, Vec<f32>)]) -> Vec<StepObs<'_>
 fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The median of `repeats` calls of `run` (each returning its seconds) after one warm-up call.
+fn median_after_warm_up(
+    repeats: usize,
+    mut run: impl FnMut() -> Result<f64, ModelError>,
+) -> Result<f64, ModelError> {
+    run()?;
+    Ok(median(
+        (0..repeats).map(|_| run()).collect::<Result<_, _>>()?,
+    ))
 }
 
 /// [`bench_train_kind`] for SASRA, with the default [`crate::train::SHARDS`] and
@@ -148,22 +164,14 @@ pub fn bench_train_kind(
         trainer.train_step(&episodes)?;
         Ok(start.elapsed().as_secs_f64())
     };
-    iteration(&mut trainer)?;
-    let mut times = Vec::new();
-    for _ in 0..3 {
-        times.push(iteration(&mut trainer)?);
-    }
+    let iteration_s = median_after_warm_up(3, || iteration(&mut trainer))?;
     let model = trainer.inference_model();
     let mut state = model.begin(&[&episodes_input[0].0])?;
     let mut step_times = Vec::new();
-    for (s, (r, d, m)) in frames.iter().take(steps).enumerate() {
+    for (s, obs) in observations(&frames[..steps]).into_iter().enumerate() {
         let start = Instant::now();
-        let feats = backbones.encode_frames(&[StepObs {
-            rgb: r,
-            depth: d,
-            map: m,
-        }])?;
-        model.step(&mut state, &feats, m, &[episodes_input[0].1[s]])?;
+        let feats = backbones.encode_frames(&[obs])?;
+        model.step(&mut state, &feats, obs.map, &[episodes_input[0].1[s]])?;
         if s > 0 {
             step_times.push(start.elapsed().as_secs_f64() * 1e3);
         }
@@ -171,7 +179,7 @@ pub fn bench_train_kind(
     Ok(BenchReport {
         kind: kind.name().into(),
         preset: preset.name().into(),
-        iteration_s: median(times),
+        iteration_s,
         step_ms: median(step_times),
         params: model.num_trainable_params(),
         episodes: BENCH_EPISODES,
@@ -209,7 +217,7 @@ pub struct EncoderBenchReport {
 impl EncoderBenchReport {
     /// One JSON line.
     pub fn to_json_line(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
+        json_line(self)
     }
 }
 
@@ -236,8 +244,7 @@ pub fn bench_encoders(preset: Preset, repeats: usize) -> Result<EncoderBenchRepo
         crate::tensor_to_vec(fd)?;
         Ok(start.elapsed().as_secs_f64())
     };
-    encode()?;
-    let encode_s = median((0..repeats).map(|_| encode()).collect::<Result<_, _>>()?);
+    let encode_s = median_after_warm_up(repeats, encode)?;
 
     let batch = &obs[..BENCH_PRETRAIN_BATCH];
     let targets: Vec<FrameTargets> = (0..BENCH_PRETRAIN_BATCH)
@@ -254,13 +261,11 @@ pub fn bench_encoders(preset: Preset, repeats: usize) -> Result<EncoderBenchRepo
         .collect();
     let net = PretrainNet::new(&cfg, &backend::train_device(), 1, true)?;
     let mut trainer = PretrainTrainer::new(net, 1e-3);
-    let mut step = || -> Result<f64, ModelError> {
+    let pretrain_step_s = median_after_warm_up(repeats, || {
         let start = Instant::now();
         trainer.step(batch, &targets)?;
         Ok(start.elapsed().as_secs_f64())
-    };
-    step()?;
-    let pretrain_step_s = median((0..repeats).map(|_| step()).collect::<Result<_, _>>()?);
+    })?;
     Ok(EncoderBenchReport {
         bench: "encoders".into(),
         preset: preset.name().into(),

@@ -353,11 +353,27 @@ fn backward(
     (need_dx.then_some(dx), dw, db)
 }
 
-/// Contiguous f32 copies of the operands, or `None` if any is another type.
-fn f32_operands<const N: usize>(ts: [&FlexTensor; N]) -> Option<[FlexTensor; N]> {
-    ts.iter()
-        .all(|t| t.dtype() == DType::F32)
-        .then(|| ts.map(|t| t.to_contiguous()))
+/// `t` contiguous (a clone where it already is), as the kernels read it; only f32 reaches
+/// them ([`conv2d_relu`] takes burn's path for any other type).
+fn contiguous_f32(t: &FlexTensor) -> FlexTensor {
+    assert_eq!(t.dtype(), DType::F32, "conv2d_relu: f32 tensors only");
+    t.to_contiguous()
+}
+
+/// The forward pass on contiguous f32 tensors (see [`contiguous_f32`]).
+fn forward_tensor(
+    x: &FlexTensor,
+    w: &FlexTensor,
+    b: &FlexTensor,
+    stride: usize,
+    padding: usize,
+) -> FlexTensor {
+    let g = Geometry::new(&dims(x), &dims(w), stride, padding);
+    let y = forward(&g, x.storage(), w.storage(), b.storage());
+    f32_tensor(
+        y,
+        vec![g.samples, g.out_channels, g.out_height, g.out_width],
+    )
 }
 
 impl ConvBackend for Flex {
@@ -368,19 +384,12 @@ impl ConvBackend for Flex {
         stride: usize,
         padding: usize,
     ) -> FloatTensor<Self> {
-        let g = Geometry::new(&dims(&x), &dims(&weight), stride, padding);
-        let Some([x, weight, bias]) = f32_operands([&x, &weight, &bias]) else {
-            panic!("conv2d_relu: f32 tensors only (conv2d_relu checks before calling)");
-        };
-        let y = forward(
-            &g,
-            x.storage::<f32>(),
-            weight.storage::<f32>(),
-            bias.storage::<f32>(),
-        );
-        f32_tensor(
-            y,
-            vec![g.samples, g.out_channels, g.out_height, g.out_width],
+        forward_tensor(
+            &contiguous_f32(&x),
+            &contiguous_f32(&weight),
+            &contiguous_f32(&bias),
+            stride,
+            padding,
         )
     }
 }
@@ -395,14 +404,9 @@ impl Backward<Flex, 3> for Conv2dRelu {
 
     fn backward(self, ops: Ops<Self::State, 3>, grads: &mut Gradients, _: &mut Checkpointer) {
         let [node_x, node_w, node_b] = ops.parents;
-        let dy = grads.consume::<Flex>(&ops.node).to_contiguous();
+        let dy = contiguous_f32(&grads.consume::<Flex>(&ops.node));
         let (x, w, y, stride, padding) = ops.state;
         let g = Geometry::new(&dims(&x), &dims(&w), stride, padding);
-        let dy = if dy.dtype() == DType::F32 {
-            dy
-        } else {
-            panic!("conv2d_relu: an f32 gradient expected")
-        };
         let (dx, dw, db) = backward(
             &g,
             x.storage::<f32>(),
@@ -431,22 +435,19 @@ impl<C: CheckpointStrategy> ConvBackend for Autodiff<Flex, C> {
         stride: usize,
         padding: usize,
     ) -> FloatTensor<Self> {
-        let (xp, wp, bp) = (
-            x.primitive().clone(),
-            weight.primitive().clone(),
-            bias.primitive().clone(),
+        let (xc, wc, bc) = (
+            contiguous_f32(x.primitive()),
+            contiguous_f32(weight.primitive()),
+            contiguous_f32(bias.primitive()),
         );
+        let y = forward_tensor(&xc, &wc, &bc, stride, padding);
         match Conv2dRelu
             .prepare::<C>([x.node(), weight.node(), bias.node()])
             .compute_bound()
             .stateful()
         {
-            OpsKind::Tracked(prep) => {
-                let (xc, wc) = (xp.to_contiguous(), wp.to_contiguous());
-                let y = Flex::conv2d_relu(xc.clone(), wc.clone(), bp, stride, padding);
-                prep.finish((xc, wc, y.clone(), stride, padding), y)
-            }
-            OpsKind::UnTracked(prep) => prep.finish(Flex::conv2d_relu(xp, wp, bp, stride, padding)),
+            OpsKind::Tracked(prep) => prep.finish((xc, wc, y.clone(), stride, padding), y),
+            OpsKind::UnTracked(prep) => prep.finish(y),
         }
     }
 }
@@ -464,18 +465,17 @@ pub fn conv2d_relu(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
     let [sy, sx] = conv.stride;
     let [ky, kx] = conv.kernel_size;
     let plain = conv.groups == 1 && conv.dilation == [1, 1] && sy == sx && ky == kx;
-    match (&conv.bias, padding) {
+    let bias = conv.bias.as_ref().map(|b| b.val());
+    match (bias, padding) {
         (Some(bias), Some(padding))
             if plain
                 && on_flex(&x)
-                && x.dtype() == DType::F32
-                && weight.dtype() == DType::F32
-                && bias.val().dtype() == DType::F32 =>
+                && [x.dtype(), weight.dtype(), bias.dtype()] == [DType::F32; 3] =>
         {
             Tensor::from_dispatch(<Dispatch as ConvBackend>::conv2d_relu(
                 x.into_dispatch(),
                 weight.into_dispatch(),
-                bias.val().into_dispatch(),
+                bias.into_dispatch(),
                 sy,
                 padding,
             ))
@@ -492,10 +492,7 @@ mod tests {
     use burn::tensor::Distribution;
 
     fn values<const D: usize>(x: Tensor<D>) -> Vec<f32> {
-        x.into_data()
-            .convert::<f32>()
-            .try_to_vec::<f32>()
-            .expect("f32")
+        crate::tensor_to_vec(x).expect("f32")
     }
 
     fn assert_close(what: &str, a: &[f32], b: &[f32], tol: f32) {

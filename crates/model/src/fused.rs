@@ -261,7 +261,7 @@ pub fn attention_inference(
             );
             let masked = &pad[(bh / heads) * len..(bh / heads + 1) * len];
             let mut scores = vec![0f32; nq * len];
-            matmul(nq, len, dk, qh, (dk, 1), kh, (1, dk), &mut scores);
+            matmul_into((nq, len, dk), qh, (dk, 1), kh, (1, dk), &mut scores, false);
             let mut row = vec![0f32; len];
             for s in scores.chunks_exact_mut(len) {
                 for (x, &m) in s.iter_mut().zip(masked) {
@@ -273,7 +273,15 @@ pub fn attention_inference(
                 softmax_row(&row, s);
             }
             let mut out = vec![0f32; nq * dk];
-            matmul(nq, dk, len, &scores, (len, 1), vh, (dk, 1), &mut out);
+            matmul_into(
+                (nq, dk, len),
+                &scores,
+                (len, 1),
+                vh,
+                (dk, 1),
+                &mut out,
+                false,
+            );
             out
         })
         .collect();
@@ -292,26 +300,9 @@ pub fn attention_inference(
     ))
 }
 
-/// `dst = lhs * rhs` for `m x k` by `k x n` matrices given by their (row, column) strides,
-/// into a row-major `m x n` `dst`, with the `gemm` crate (burn's own matmul kernel) on the
-/// calling thread.
-#[allow(clippy::too_many_arguments)]
-fn matmul(
-    m: usize,
-    n: usize,
-    k: usize,
-    lhs: &[f32],
-    lhs_strides: (usize, usize),
-    rhs: &[f32],
-    rhs_strides: (usize, usize),
-    dst: &mut [f32],
-) {
-    matmul_into((m, n, k), lhs, lhs_strides, rhs, rhs_strides, dst, false);
-}
-
 /// `dst = lhs * rhs`, or `dst += lhs * rhs` with `accumulate`, for `(m, n, k)`: `m x k` by
 /// `k x n` matrices given by their (row, column) strides, into a row-major `m x n` `dst`, with
-/// the `gemm` crate on the calling thread. Empty products leave `dst` as it is (or zero it).
+/// the `gemm` crate (burn's own matmul kernel) on the calling thread. Empty products leave `dst` as it is (or zero it).
 pub(crate) fn matmul_into(
     (m, n, k): (usize, usize, usize),
     lhs: &[f32],
@@ -372,10 +363,7 @@ mod tests {
     use burn::tensor::{Distribution, TensorData};
 
     fn values<const D: usize>(x: Tensor<D>) -> Vec<f32> {
-        x.into_data()
-            .convert::<f32>()
-            .try_to_vec::<f32>()
-            .expect("f32")
+        crate::tensor_to_vec(x).expect("f32")
     }
 
     fn assert_close(what: &str, a: &[f32], b: &[f32]) {

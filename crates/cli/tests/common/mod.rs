@@ -27,6 +27,44 @@ pub fn tiny_bench(dir: &Path, seed: u64) {
     ]);
 }
 
+/// `sasra train` of a tiny `model` for 2 iterations of batch 2 on 2 episodes of `bench`'s
+/// train split (a benchmark made by [`tiny_bench`]) into `out`, with `flags` added and `env`
+/// set; returns stdout.
+pub fn train_tiny(
+    bench: &Path,
+    model: &str,
+    out: &Path,
+    flags: &[&str],
+    env: &[(&str, &str)],
+) -> String {
+    let path = |p: &Path| p.to_string_lossy().into_owned();
+    let (split, scenes, out) = (
+        path(&bench.join("train")),
+        path(&bench.join("scenes")),
+        path(out),
+    );
+    let args = [
+        "train",
+        "--model",
+        model,
+        "--preset",
+        "tiny",
+        "--split",
+        &split,
+        "--scenes",
+        &scenes,
+        "--out",
+        &out,
+        "--episodes",
+        "2",
+        "--iterations",
+        "2",
+        "--batch-size",
+        "2",
+    ];
+    sasra_with_env(&[&args[..], flags].concat(), env)
+}
+
 /// Owned arguments as the `&[&str]` that [`sasra`] takes.
 pub fn refs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
