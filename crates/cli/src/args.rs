@@ -286,6 +286,26 @@ pub struct TrainArgs {
     /// identity). A --regime dagger run defaults to the ones beside --from.
     #[arg(long)]
     pub backbones: Option<PathBuf>,
+    /// The frozen backbones: small-cnn (the presets' small CNNs, random or from --backbones)
+    /// or resnet50, the paper's (torchvision's ResNet-50 on RGB, 2048 x 7 x 7 features, and a
+    /// ResNet-50 on depth with a 1x1 compression to the preset's depth channels, as DD-PPO's
+    /// encoder). With resnet50, --rgb-weights and --depth-weights load torchvision's layout;
+    /// without them its weights are random (seeded). Use it with --preset paper (224 px RGB,
+    /// 256 px depth: the sizes the real weights were trained at).
+    #[arg(long, value_enum, default_value_t = BackboneArg::SmallCnn)]
+    pub backbone: BackboneArg,
+    /// With --backbone resnet50: the RGB trunk's weights in torchvision's layout, e.g.
+    /// ImageNet's (`torchvision.models.resnet50(weights=...).state_dict()` saved with
+    /// safetensors.torch.save_file; `fc.*` and the batch-norm counters are ignored). Converted
+    /// into the run's backbones.safetensors, which records their identity.
+    #[arg(long, requires = "bench", conflicts_with = "backbones")]
+    pub rgb_weights: Option<PathBuf>,
+    /// With --backbone resnet50: the depth ResNet-50 in torchvision's layout (`conv1.weight`
+    /// of shape [64, 1, 7, 7]) and, where the file holds them, its compression
+    /// `compress.weight` [C_d, 2048, 1, 1] and `compress.bias` [C_d] (otherwise seeded). A
+    /// DD-PPO checkpoint (GroupNorm, its own names) must be converted to this layout first.
+    #[arg(long, requires = "bench", conflicts_with = "backbones")]
+    pub depth_weights: Option<PathBuf>,
     /// Teacher forcing: at most this many epochs (paper: 20).
     #[arg(long, default_value_t = 20)]
     pub max_epochs: usize,
@@ -341,6 +361,14 @@ pub struct TrainArgs {
     /// Fixed-iteration mode: Adam's constant learning rate (VLN-CE: 2.5e-4).
     #[arg(long, default_value_t = 2.5e-4)]
     pub lr: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackboneArg {
+    /// The presets' small strided CNNs.
+    SmallCnn,
+    /// torchvision's ResNet-50 (RGB) and a depth ResNet-50 with a 1x1 compression.
+    Resnet50,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -156,3 +156,113 @@ fn sasra_fnv(bytes: &[u8]) -> u64 {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })
 }
+
+/// `sasra train --backbone resnet50` with weights in torchvision's layout: converted into the
+/// run (whose identity is their hash), recorded in its config, resumed, and checked.
+#[test]
+fn train_takes_torchvision_resnet50_weights() {
+    use sasra_model::{backend, config::BackboneKind, Backbones, ModelConfig, ResNet};
+
+    let dir = temp_dir("resnet50");
+    let bench = dir.join("bench");
+    tiny_bench(&bench, 0);
+    let b = bench.to_string_lossy().into_owned();
+    let device = backend::cpu();
+    // Written by our writer: the loader's parity with torchvision's own file is
+    // crates/model/tests/resnet50.rs.
+    let (rgb, depth) = (dir.join("rgb.safetensors"), dir.join("depth.safetensors"));
+    ResNet::resnet50(3, &device).save_torchvision(&rgb).unwrap();
+    ResNet::resnet50(1, &device)
+        .save_torchvision(&depth)
+        .unwrap();
+    let run = dir.join("run");
+    let args = |extra: &[&str]| -> Vec<String> {
+        let base = [
+            "train",
+            "--bench",
+            &b,
+            "--model",
+            "sasra",
+            "--preset",
+            "tiny",
+            "--out",
+            &run.to_string_lossy(),
+            "--regime",
+            "tf",
+            "--train-episodes",
+            "1",
+            "--val-episodes",
+            "1",
+            "--max-epochs",
+            "1",
+            "--batch-size",
+            "1",
+        ];
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    let (rgb_s, depth_s) = (rgb.to_string_lossy(), depth.to_string_lossy());
+    let weights = [
+        "--backbone",
+        "resnet50",
+        "--rgb-weights",
+        &rgb_s,
+        "--depth-weights",
+        &depth_s,
+    ];
+
+    let err = sasra_fails(&common::refs(&args(&weights[2..])));
+    assert!(err.contains("--backbone resnet50"), "{err}");
+    let damaged = dir.join("damaged.safetensors");
+    std::fs::write(&damaged, &read(&rgb)[..4096]).unwrap();
+    let err = sasra_fails(&common::refs(&args(&[
+        "--backbone",
+        "resnet50",
+        "--rgb-weights",
+        &damaged.to_string_lossy(),
+    ])));
+    assert!(err.contains("damaged.safetensors"), "{err}");
+    assert!(
+        !run.join("run.json").exists(),
+        "nothing written for a bad file"
+    );
+
+    sasra(&common::refs(&args(&weights)));
+    let cfg: ModelConfig =
+        serde_json::from_slice(&read(&run.join("best/config.json"))).expect("config.json");
+    assert_eq!(cfg.backbone, BackboneKind::ResNet50);
+    assert_eq!(cfg.rgb_channels, 2048);
+    let stored = Backbones::new(&cfg, &device, 0)
+        .unwrap()
+        .load(&run.join("best/backbones.safetensors"))
+        .expect("the run's backbones load as a checkpoint's evaluation loads them");
+    let file = ResNet::resnet50(3, &device).load_torchvision(&rgb).unwrap();
+    let stem = |r: &ResNet| r.conv1.weight.val().to_data();
+    assert_eq!(stem(stored.resnet_rgb.as_ref().unwrap()), stem(&file));
+    let record: serde_json::Value = serde_json::from_slice(&read(&run.join("run.json"))).unwrap();
+    let digest = format!(
+        "{:016x}",
+        sasra_fnv(&read(&run.join("backbones.safetensors")))
+    );
+    assert_eq!(record["backbones"], digest.as_str());
+
+    // The same files resume the run; other weights are refused.
+    let before = read(&run.join("run.json"));
+    sasra(&common::refs(&args(&weights)));
+    assert!(read(&run.join("run.json")) == before);
+    let err = sasra_fails(&common::refs(&args(&[
+        "--backbone",
+        "resnet50",
+        "--rgb-weights",
+        &depth_s,
+    ])));
+    assert!(
+        err.contains("depth.safetensors") && err.contains("`conv1.weight` has shape [64, 1, 7, 7]"),
+        "{err}"
+    );
+    let err = sasra_fails(&common::refs(&args(&weights[..4])));
+    assert!(
+        err.contains("not the encoders this run was made with"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -121,6 +121,39 @@ impl Backbones {
         Ok(self.no_grad().valid())
     }
 
+    /// ResNet-50 backbones (the config's `backbone` must be `resnet50`) with weights in
+    /// torchvision's layout: the RGB trunk from `rgb` (`resnet50().state_dict()` converted to
+    /// safetensors, e.g. ImageNet's weights), the depth trunk and its 1x1 compression from
+    /// `depth` ([`DepthResNet::load_torchvision`]). A backbone without a file keeps its seeded
+    /// random weights. Errors name the file and the tensor as torchvision names it.
+    pub fn load_torchvision(
+        mut self,
+        rgb: Option<&Path>,
+        depth: Option<&Path>,
+    ) -> Result<Self, ModelError> {
+        if self.cfg.backbone != BackboneKind::ResNet50 {
+            return Err(ModelError::config(
+                "backbone",
+                "must be resnet50 to load torchvision's layout",
+            ));
+        }
+        if let Some(path) = rgb {
+            self.resnet_rgb = self
+                .resnet_rgb
+                .take()
+                .map(|r| r.load_torchvision(path))
+                .transpose()?;
+        }
+        if let Some(path) = depth {
+            self.resnet_depth = self
+                .resnet_depth
+                .take()
+                .map(|d| d.load_torchvision(path))
+                .transpose()?;
+        }
+        Ok(self.no_grad().valid())
+    }
+
     /// Saves the weights to a safetensors file (atomically).
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
         crate::checkpoint::save_module_weights(self, path)

@@ -169,34 +169,8 @@ impl ResNet {
     /// Loads a torchvision-layout safetensors file (e.g. converted from `resnet50()`'s
     /// `state_dict()`; `fc.*` and `num_batches_tracked` are ignored). Returns the module in
     /// inference mode. Errors name the file and the tensor, as the file names it.
-    pub fn load_torchvision(mut self, path: &Path) -> Result<Self, ModelError> {
-        crate::checkpoint::check_safetensors(path)?;
-        let mut store = SafetensorsStore::from_file(path)
-            .with_from_adapter(PyTorchToBurnAdapter)
-            .with_key_remapping(r"downsample\.0\.", "downsample.conv.")
-            .with_key_remapping(r"downsample\.1\.", "downsample.bn.")
-            .validate(false)
-            .allow_partial(true);
-        let result = self
-            .load_from(&mut store)
-            .map_err(|e| ModelError::Checkpoint {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })?;
-        let errors: Vec<ApplyError> = result.errors.iter().map(torchvision_error).collect();
-        let missing: Vec<(String, String)> = result
-            .missing
-            .iter()
-            .map(|(name, container)| (torchvision_name(name), container.clone()))
-            .collect();
-        let unused: Vec<String> = result
-            .unused
-            .iter()
-            .filter(|n| !n.starts_with("fc.") && !n.ends_with("num_batches_tracked"))
-            .map(|n| torchvision_name(n))
-            .collect();
-        crate::checkpoint::check_apply(path, &errors, &missing, &unused)?;
-        Ok(self.no_grad().valid())
+    pub fn load_torchvision(self, path: &Path) -> Result<Self, ModelError> {
+        load_torchvision_layout(self, path, Layout::Trunk)
     }
 
     /// Saves in torchvision's layout (the inverse of [`ResNet::load_torchvision`]).
@@ -217,6 +191,7 @@ impl ResNet {
 /// `downsample.bn` are torchvision's `downsample.0` / `downsample.1`, and batch norm's
 /// `gamma` / `beta` its `weight` / `bias` (the only `gamma` and `beta` in a ResNet).
 fn torchvision_name(path: &str) -> String {
+    let path = path.strip_prefix("trunk.").unwrap_or(path);
     let name = path
         .replace("downsample.conv.", "downsample.0.")
         .replace("downsample.bn.", "downsample.1.");
@@ -227,6 +202,57 @@ fn torchvision_name(path: &str) -> String {
     } else {
         name
     }
+}
+
+/// What a torchvision-layout file is loaded into.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Layout {
+    /// A [`ResNet`]: the file's names are its own.
+    Trunk,
+    /// A [`DepthResNet`]: the file's trunk names go below `trunk.`; `compress.weight` and
+    /// `compress.bias` are optional (the module keeps its own where the file has none).
+    Depth,
+}
+
+/// Loads torchvision's layout into `module` (see [`Layout`]): every trunk tensor must be in the
+/// file with its shape; `fc.*` and the batch-norm counters are ignored; anything else is an
+/// error naming the file and the tensor as the file names it.
+fn load_torchvision_layout<M: Module>(
+    mut module: M,
+    path: &Path,
+    layout: Layout,
+) -> Result<M, ModelError> {
+    crate::checkpoint::check_safetensors(path)?;
+    let mut store = SafetensorsStore::from_file(path)
+        .with_from_adapter(PyTorchToBurnAdapter)
+        .with_key_remapping(r"downsample\.0\.", "downsample.conv.")
+        .with_key_remapping(r"downsample\.1\.", "downsample.bn.");
+    if layout == Layout::Depth {
+        store = store.with_key_remapping(r"^(conv1|bn1|layer[1-4])\.", "trunk.${1}.");
+    }
+    let store = &mut store.validate(false).allow_partial(true);
+    let result = module
+        .load_from(store)
+        .map_err(|e| ModelError::Checkpoint {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    let optional = |name: &str| layout == Layout::Depth && name.starts_with("compress.");
+    let errors: Vec<ApplyError> = result.errors.iter().map(torchvision_error).collect();
+    let missing: Vec<(String, String)> = result
+        .missing
+        .iter()
+        .filter(|(name, _)| !optional(name))
+        .map(|(name, container)| (torchvision_name(name), container.clone()))
+        .collect();
+    let unused: Vec<String> = result
+        .unused
+        .iter()
+        .filter(|n| !n.starts_with("fc.") && !n.ends_with("num_batches_tracked"))
+        .map(|n| torchvision_name(n))
+        .collect();
+    crate::checkpoint::check_apply(path, &errors, &missing, &unused)?;
+    Ok(module.no_grad().valid())
 }
 
 /// burn-store's diagnostic with the tensor named as torchvision names it.
@@ -264,6 +290,15 @@ impl DepthResNet {
             pool: AdaptiveAvgPool2dConfig::new([DEPTH_GRID, DEPTH_GRID]).init(),
             relu: Relu::new(),
         }
+    }
+
+    /// Loads a depth ResNet-50 in torchvision's layout (`conv1.weight` of shape
+    /// `[64, 1, 7, 7]`, the rest as `resnet50()` names it), and the 1x1 compression from
+    /// `compress.weight` `[C_d, 2048, 1, 1]` and `compress.bias` `[C_d]` where the file holds
+    /// them (otherwise the module keeps its own, seeded ones). Returns the module in inference
+    /// mode; errors name the file and the tensor.
+    pub fn load_torchvision(self, path: &Path) -> Result<Self, ModelError> {
+        load_torchvision_layout(self, path, Layout::Depth)
     }
 
     /// `[batch, 1, S, S]` -> `[batch, C_d, 4, 4]`.

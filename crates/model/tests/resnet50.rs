@@ -19,8 +19,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use sasra_model::burn::module::{Module, Param};
-use sasra_model::burn::tensor::{Tensor, TensorData};
 use sasra_model::config::BackboneKind;
 use sasra_model::resnet::DepthResNet;
 use sasra_model::{
@@ -156,11 +154,6 @@ fn write_safetensors(path: &Path, entries: &[Entry], formula: bool) {
     f.flush().unwrap();
 }
 
-fn param<const D: usize>(name: &str, shape: [usize; D]) -> Param<Tensor<D>> {
-    let data = TensorData::new(values(name, &shape), shape);
-    Param::from_tensor(Tensor::from_data(data, &backend::cpu()))
-}
-
 fn resnet_config(size_px: usize, depth_channels: usize) -> ModelConfig {
     let mut cfg = ModelConfig::preset(ModelKind::Sasra, None, Preset::Tiny).expect("tiny");
     cfg.backbone = BackboneKind::ResNet50;
@@ -277,22 +270,25 @@ fn full_size_resnet50_in_torchvisions_layout_matches_torchvision() {
     // torchvision's full state dict: 320 tensors, fc and the batch-norm counters included.
     assert_eq!(rgb_layout.len(), 320);
     write_safetensors(&rgb_file, &rgb_layout, true);
-    write_safetensors(&depth_file, &layout(&fx["depth_tensors"]), true);
+    // The depth file holds the trunk in torchvision's layout and the 1x1 compression.
+    let mut depth_layout = layout(&fx["depth_tensors"]);
+    for (name, shape) in [
+        ("compress.weight", vec![depth_channels, 2048, 1, 1]),
+        ("compress.bias", vec![depth_channels]),
+    ] {
+        depth_layout.push(Entry {
+            name: name.to_string(),
+            shape,
+            dtype: "float32".to_string(),
+        });
+    }
+    write_safetensors(&depth_file, &depth_layout, true);
 
     let cfg = resnet_config(size, depth_channels);
-    let mut backbones = Backbones::new(&cfg, &device, 0).expect("backbones");
-    backbones.resnet_rgb = Some(
-        ResNet::resnet50(3, &device)
-            .load_torchvision(&rgb_file)
-            .expect("load the RGB file"),
-    );
-    let mut depth = DepthResNet::new(depth_channels, &device);
-    depth.trunk = ResNet::resnet50(1, &device)
-        .load_torchvision(&depth_file)
-        .expect("load the depth file");
-    depth.compress.weight = param("compress.weight", [depth_channels, 2048, 1, 1]);
-    depth.compress.bias = Some(param("compress.bias", [depth_channels]));
-    backbones.resnet_depth = Some(depth.no_grad().valid());
+    let backbones = Backbones::new(&cfg, &device, 0)
+        .expect("backbones")
+        .load_torchvision(Some(&rgb_file), Some(&depth_file))
+        .expect("load the RGB and depth files");
 
     let (rgb, depth) = frames(n, size);
     let (rs, ds) = (size * size * 3, size * size);
@@ -471,4 +467,73 @@ fn a_damaged_file_is_an_error_naming_the_file_and_the_problem() {
     // No file.
     let msg = load_error(&dir.path().join("nope.safetensors"));
     assert!(msg.contains("nope.safetensors"), "{msg}");
+}
+
+/// The depth file: torchvision's names for the trunk (errors too, not our `trunk.` paths), and
+/// the 1x1 compression optional (the module keeps its seeded one where the file has none).
+#[test]
+fn the_depth_file_holds_the_trunk_in_torchvisions_names_and_may_hold_the_compression() {
+    let fx = fixture();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let device = backend::cpu();
+    let depth_channels = fx["depth_channels"].as_u64().unwrap() as usize;
+    let depth_file = |name: &str, edit: &dyn Fn(&mut Vec<Entry>)| {
+        let mut entries = layout(&fx["depth_tensors"]);
+        edit(&mut entries);
+        let path = dir.path().join(name);
+        write_safetensors(&path, &entries, false);
+        path
+    };
+
+    let plain = depth_file("plain.safetensors", &|_| {});
+    let depth = DepthResNet::new(depth_channels, &device);
+    let seeded = depth.compress.weight.val().to_data();
+    let depth = depth
+        .load_torchvision(&plain)
+        .expect("a trunk-only file loads");
+    assert_eq!(depth.compress.weight.val().to_data(), seeded);
+    let stem = depth.trunk.conv1.weight.val().to_data();
+    assert!(
+        stem.iter::<f32>().all(|x| x == 0.0),
+        "the trunk came from the file"
+    );
+
+    let missing = depth_file("missing.safetensors", &|e| {
+        e.retain(|t| t.name != "layer3.1.bn2.weight")
+    });
+    let err = DepthResNet::new(depth_channels, &device)
+        .load_torchvision(&missing)
+        .expect_err("a missing trunk tensor");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("missing.safetensors") && msg.contains("`layer3.1.bn2.weight` is missing"),
+        "{msg}"
+    );
+
+    let misshapen = depth_file("compress.safetensors", &|e| {
+        e.push(Entry {
+            name: "compress.weight".to_string(),
+            shape: vec![depth_channels + 1, 2048, 1, 1],
+            dtype: "float32".to_string(),
+        })
+    });
+    let msg = DepthResNet::new(depth_channels, &device)
+        .load_torchvision(&misshapen)
+        .expect_err("a misshapen compression")
+        .to_string();
+    assert!(
+        msg.contains("compress.safetensors") && msg.contains("`compress.weight`"),
+        "{msg}"
+    );
+
+    let small = ModelConfig::preset(ModelKind::Sasra, None, Preset::Tiny).expect("tiny");
+    let msg = Backbones::new(&small, &device, 0)
+        .expect("backbones")
+        .load_torchvision(Some(&plain), None)
+        .expect_err("torchvision weights need resnet50")
+        .to_string();
+    assert!(
+        msg.contains("backbone") && msg.contains("resnet50"),
+        "{msg}"
+    );
 }

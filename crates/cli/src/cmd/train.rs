@@ -1,21 +1,32 @@
 //! `sasra train`: the paper's protocol into a resumable run directory (`--bench`), or a fixed
 //! number of teacher-forcing iterations on the first episodes of a split (`--split`).
 
-use crate::args::{ModelPresetArg, TrainArgs};
+use crate::args::{BackboneArg, ModelPresetArg, TrainArgs};
 use anyhow::{bail, Result};
 use sasra_agent::{train, Progress, TrainOptions};
 use sasra_env::EnvConfig;
 use sasra_map::MapConfig;
-use sasra_model::{Ablation, MapPosition, ModelConfig, ModelKind, Preset, TrainerConfig};
+use sasra_model::config::BackboneKind;
+use sasra_model::{
+    backend, Ablation, Backbones, MapPosition, ModelConfig, ModelKind, Preset, TrainerConfig,
+};
 use sasra_protocol::{ProtocolConfig, Regime, RunOptions, Stage};
 
 pub fn run(a: &TrainArgs) -> Result<()> {
-    let model = ModelConfig {
-        map_position: MapPosition::from_name(&a.map_position)?,
-        progress_monitor: a.progress_monitor,
-        ..model_config(&a.model, a.ablation.as_deref(), a.preset)?
-    };
+    let model = with_backbone(
+        ModelConfig {
+            map_position: MapPosition::from_name(&a.map_position)?,
+            progress_monitor: a.progress_monitor,
+            ..model_config(&a.model, a.ablation.as_deref(), a.preset)?
+        },
+        a.backbone,
+    );
     model.validate()?;
+    if model.backbone != BackboneKind::ResNet50
+        && (a.rgb_weights.is_some() || a.depth_weights.is_some())
+    {
+        bail!("--rgb-weights and --depth-weights are torchvision ResNet-50 weights: add --backbone resnet50");
+    }
     match (&a.bench, &a.split) {
         (Some(bench), None) => protocol(a, bench, model),
         (None, Some(_)) => fixed_iterations(a, model),
@@ -25,7 +36,38 @@ pub fn run(a: &TrainArgs) -> Result<()> {
     }
 }
 
+/// The config with `--backbone`: resnet50 gives 2048 RGB channels (its last stage's width).
+fn with_backbone(model: ModelConfig, backbone: BackboneArg) -> ModelConfig {
+    match backbone {
+        BackboneArg::SmallCnn => model,
+        BackboneArg::Resnet50 => ModelConfig {
+            backbone: BackboneKind::ResNet50,
+            rgb_channels: 2048,
+            ..model
+        },
+    }
+}
+
+/// `--rgb-weights` / `--depth-weights` converted to the backbones' own layout in a temporary
+/// file, which the protocol copies into the run (the same files and seed give the same bytes,
+/// so a resumed run checks them as it checks --backbones). `None` without either flag.
+fn imported_backbones(a: &TrainArgs, model: &ModelConfig) -> Result<Option<tempfile::TempPath>> {
+    if a.rgb_weights.is_none() && a.depth_weights.is_none() {
+        return Ok(None);
+    }
+    let backbones = Backbones::new(model, &backend::cpu(), a.seed)?
+        .load_torchvision(a.rgb_weights.as_deref(), a.depth_weights.as_deref())?;
+    let file = tempfile::Builder::new()
+        .prefix("sasra-backbones-")
+        .suffix(".safetensors")
+        .tempfile()?
+        .into_temp_path();
+    backbones.save(&file)?;
+    Ok(Some(file))
+}
+
 fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Result<()> {
+    let imported = imported_backbones(a, &model)?;
     let protocol = ProtocolConfig {
         regime: Regime::from_name(&a.regime)?,
         batch_size: a.batch_size,
@@ -53,7 +95,10 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         seed: a.seed,
         word_embeddings: a.embeddings.clone(),
         start_checkpoint: a.from.clone(),
-        backbones: a.backbones.clone(),
+        backbones: match &imported {
+            Some(file) => Some(file.to_path_buf()),
+            None => a.backbones.clone(),
+        },
         shards: a.shards,
     };
     let report = run_protocol(&opts)?;
