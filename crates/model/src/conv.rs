@@ -188,9 +188,9 @@ impl Geometry {
                             continue;
                         };
                         let start = self.run_start(c, iy, first);
-                        out[..lo].fill(0.0);
-                        out[lo..hi].copy_from_slice(&x[start..start + hi - lo]);
-                        out[hi..].fill(0.0);
+                        zero_short(&mut out[..lo]);
+                        copy_run(&mut out[lo..hi], &x[start..start + hi - lo]);
+                        zero_short(&mut out[hi..]);
                     }
                 }
             }
@@ -225,6 +225,18 @@ impl Geometry {
                 .chunks_exact_mut(self.width)
                 .zip(buf.chunks_exact(s * pw))
             {
+                if s == 2 {
+                    // The inverse of `phased`'s split, two pixels at a time.
+                    let (even, odd) = phased.split_at(pw);
+                    for ((pair, &e), &o) in row.chunks_exact_mut(2).zip(even).zip(odd) {
+                        pair[0] = e;
+                        pair[1] = o;
+                    }
+                    if row.len() % 2 == 1 {
+                        row[row.len() - 1] = even[pw - 1];
+                    }
+                    continue;
+                }
                 for (q, phase) in phased.chunks_exact(pw).enumerate() {
                     for (d, &v) in row[q..].iter_mut().step_by(s).zip(phase) {
                         *d = v;
@@ -232,6 +244,38 @@ impl Geometry {
                 }
             }
         }
+    }
+}
+
+/// `dst = src` for the short runs of im2col (a row of a small image, often 7 to 56 values):
+/// eight at a time and the tail as one overlapping block of eight, inline, rather than a call
+/// to `memcpy` per run.
+#[inline(always)]
+fn copy_run(dst: &mut [f32], src: &[f32]) {
+    let n = dst.len();
+    debug_assert_eq!(n, src.len());
+    if n < 8 {
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = *s;
+        }
+        return;
+    }
+    for (d, s) in dst.chunks_exact_mut(8).zip(src.chunks_exact(8)) {
+        let s: &[f32; 8] = s.try_into().expect("a block of eight");
+        d.copy_from_slice(s);
+    }
+    if !n.is_multiple_of(8) {
+        let d: &mut [f32; 8] = (&mut dst[n - 8..]).try_into().expect("a block of eight");
+        let s: &[f32; 8] = src[n - 8..].try_into().expect("a block of eight");
+        *d = *s;
+    }
+}
+
+/// Zeroes the few padding columns at a row's ends (at most the padding's width).
+#[inline(always)]
+fn zero_short(dst: &mut [f32]) {
+    for d in dst {
+        *d = 0.0;
     }
 }
 
@@ -310,11 +354,16 @@ fn backward(
             let first = task * SAMPLES_PER_TASK;
             for n in first..(first + SAMPLES_PER_TASK).min(g.samples) {
                 let (yn, dyn_) = (&y[n * out_len..][..out_len], &dy[n * out_len..][..out_len]);
-                for ((gr, &y), &d) in grad.iter_mut().zip(yn).zip(dyn_) {
-                    *gr = if y > 0.0 { d } else { 0.0 };
-                }
-                for (db, row) in db.iter_mut().zip(grad.chunks_exact(pixels)) {
-                    *db += sum(row);
+                for (((gr, yr), dr), db) in grad
+                    .chunks_exact_mut(pixels)
+                    .zip(yn.chunks_exact(pixels))
+                    .zip(dyn_.chunks_exact(pixels))
+                    .zip(db.iter_mut())
+                {
+                    for ((gr, &y), &d) in gr.iter_mut().zip(yr).zip(dr) {
+                        *gr = if y > 0.0 { d } else { 0.0 };
+                    }
+                    *db += sum(gr);
                 }
                 g.im2col(&x[n * in_len..][..in_len], &mut col, &mut buf);
                 // dw[o][r] += sum_p grad[o][p] col[r][p]
