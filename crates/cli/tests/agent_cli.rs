@@ -4,6 +4,7 @@
 mod common;
 
 use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench, train_tiny};
+use std::path::Path;
 
 #[test]
 fn train_then_eval_a_learned_agent_end_to_end() {
@@ -243,6 +244,11 @@ fn bench_map_train_and_encoders_print_one_json_line() {
     assert_eq!(v["pretrain_batch"], 32);
     for key in ["encode_s", "pretrain_step_s"] {
         assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+    }
+    // The CPU time the hypervisor took while it ran, where /proc/stat tells it.
+    if Path::new("/proc/stat").is_file() {
+        let steal = v["cpu_steal"].as_f64().expect("cpu_steal");
+        assert!((0.0..=1.0).contains(&steal), "{v}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,6 +5,48 @@ use sasra_render::{CameraSpec, Outputs};
 use sasra_scene::{Pose, Rng};
 use serde_json::json;
 
+/// The machine's CPU time that the hypervisor gave to others while a bench ran (the `steal`
+/// column of `/proc/stat`, as `vmstat`'s `st`): on a shared virtual machine a figure measured
+/// with much of it is not the code's speed. Linux only; elsewhere nothing is added.
+struct Steal(Option<[u64; 2]>);
+
+impl Steal {
+    /// `[steal, total]` jiffies of all CPUs so far.
+    fn read() -> Option<[u64; 2]> {
+        let stat = std::fs::read_to_string("/proc/stat").ok()?;
+        let fields: Vec<u64> = stat
+            .lines()
+            .next()?
+            .strip_prefix("cpu ")?
+            .split_whitespace()
+            .take(8)
+            .map(|f| f.parse().ok())
+            .collect::<Option<_>>()?;
+        (fields.len() == 8).then(|| [fields[7], fields.iter().sum()])
+    }
+
+    fn start() -> Self {
+        Self(Self::read())
+    }
+
+    /// The bench's JSON line with `cpu_steal` (the fraction of all CPU time stolen since
+    /// [`Steal::start`]) added where it can be known.
+    fn annotate(&self, line: &str) -> String {
+        let (Some([s0, t0]), Some([s1, t1])) = (self.0, Self::read()) else {
+            return line.to_string();
+        };
+        let Ok(serde_json::Value::Object(mut map)) = serde_json::from_str(line) else {
+            return line.to_string();
+        };
+        let fraction = (s1 - s0) as f64 / (t1 - t0).max(1) as f64;
+        map.insert(
+            "cpu_steal".into(),
+            json!((fraction * 1000.0).round() / 1000.0),
+        );
+        serde_json::Value::Object(map).to_string()
+    }
+}
+
 /// Poses the render benchmark cycles through: random navigable points, random headings.
 const BENCH_POSES: usize = 64;
 
@@ -18,6 +60,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             bail!("bench train takes no scene: it measures the model on seeded inputs");
         }
         let cfg = super::train::model_config(&a.model, None, a.preset)?;
+        let steal = Steal::start();
         let r = pool.install(|| {
             let shards = a.shards.unwrap_or_else(sasra_model::train::default_shards);
             sasra_model::bench_train_kind(
@@ -27,7 +70,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 a.steps,
             )
         })?;
-        say!("{}", r.to_json_line());
+        say!("{}", steal.annotate(&r.to_json_line()));
         return Ok(());
     }
     if a.target == BenchTarget::Encoders {
@@ -35,8 +78,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             bail!("bench encoders takes no scene: it measures the backbones on seeded inputs");
         }
         let preset = super::train::model_preset(a.preset);
+        let steal = Steal::start();
         let r = pool.install(|| sasra_model::bench_encoders(preset, 5))?;
-        say!("{}", r.to_json_line());
+        say!("{}", steal.annotate(&r.to_json_line()));
         return Ok(());
     }
     let Some(scene) = &a.scene else {
