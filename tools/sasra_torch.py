@@ -1245,6 +1245,29 @@ def write_parity(outdir):
     print(f"wrote {outdir}: {num_params(model)} parameters", file=sys.stderr)
 
 
+class CpuSteal:
+    """The machine's CPU time stolen by the hypervisor while a bench ran (`/proc/stat`'s steal
+    column, as `sasra bench` reports it in `cpu_steal`); Linux only."""
+
+    @staticmethod
+    def read():
+        try:
+            with open("/proc/stat") as f:
+                fields = [int(x) for x in f.readline().split()[1:9]]
+            return fields[7], sum(fields)
+        except (OSError, ValueError, IndexError):
+            return None
+
+    def __init__(self):
+        self.start = self.read()
+
+    def annotate(self, report):
+        end = self.read()
+        if self.start and end:
+            report["cpu_steal"] = round((end[0] - self.start[0]) / max(end[1] - self.start[1], 1), 3)
+        return report
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--preset", default="quick", choices=["tiny", "quick", "paper"])
@@ -1266,7 +1289,7 @@ def main():
             else:
                 write_baseline_parity(os.path.join(args.write_parity, kind), kind)
     elif args.bench_encoders:
-        steal = cpu_steal()
+        steal = CpuSteal()
         print(json.dumps(steal.annotate(bench_encoders(args.preset, args.threads))))
     elif args.profile:
         profile(args.preset, args.threads)
@@ -1274,31 +1297,8 @@ def main():
         cfg = {**preset(args.preset), "kind": args.model}
         print(num_params({"sasra": Sasra, "seq2seq": Seq2Seq, "cma": Cma}[args.model](cfg)))
     else:
-        steal = cpu_steal()
+        steal = CpuSteal()
         print(json.dumps(steal.annotate(bench(args.preset, args.threads))))
-
-
-class cpu_steal:
-    """The machine's CPU time stolen by the hypervisor while a bench ran (`/proc/stat`'s steal
-    column, as `sasra bench` reports it in `cpu_steal`); Linux only."""
-
-    @staticmethod
-    def read():
-        try:
-            with open("/proc/stat") as f:
-                fields = [int(x) for x in f.readline().split()[1:9]]
-            return fields[7], sum(fields)
-        except (OSError, ValueError, IndexError):
-            return None
-
-    def __init__(self):
-        self.start = self.read()
-
-    def annotate(self, report):
-        end = self.read()
-        if self.start and end:
-            report["cpu_steal"] = round((end[0] - self.start[0]) / max(end[1] - self.start[1], 1), 3)
-        return report
 
 
 if __name__ == "__main__":

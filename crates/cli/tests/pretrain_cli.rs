@@ -27,6 +27,40 @@ fn args<'a>(bench: &'a str, out: &'a str, epochs: &'a str) -> Vec<&'a str> {
     ]
 }
 
+/// `sasra train` of SASRA by teacher forcing for one epoch on `bench` into `out`: `episodes`
+/// training and validation episodes in batches of that many, with `extra` flags.
+fn train_args(
+    bench: &str,
+    preset: &str,
+    out: &Path,
+    episodes: &str,
+    extra: &[&str],
+) -> Vec<String> {
+    let out = out.to_string_lossy();
+    let base = [
+        "train",
+        "--bench",
+        bench,
+        "--model",
+        "sasra",
+        "--preset",
+        preset,
+        "--out",
+        &out,
+        "--regime",
+        "tf",
+        "--train-episodes",
+        episodes,
+        "--val-episodes",
+        episodes,
+        "--max-epochs",
+        "1",
+        "--batch-size",
+        episodes,
+    ];
+    base.iter().chain(extra).map(|s| s.to_string()).collect()
+}
+
 fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -101,32 +135,8 @@ fn pretraining_measures_against_the_probe_resumes_and_feeds_training() {
     // Training with the pretrained encoders: copied into the run, which says so in run.json.
     let run = dir.join("run");
     let train = |backbones: &Path, preset: &str, out: &Path| -> Vec<String> {
-        [
-            "train",
-            "--bench",
-            &b,
-            "--model",
-            "sasra",
-            "--preset",
-            preset,
-            "--out",
-            &out.to_string_lossy(),
-            "--regime",
-            "tf",
-            "--train-episodes",
-            "2",
-            "--val-episodes",
-            "2",
-            "--max-epochs",
-            "1",
-            "--batch-size",
-            "2",
-            "--backbones",
-            &backbones.to_string_lossy(),
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        let backbones = backbones.to_string_lossy();
+        train_args(&b, preset, out, "2", &["--backbones", &backbones])
     };
     let pre = a_dir.join("backbones.safetensors");
     sasra(&common::refs(&train(&pre, "tiny", &run)));
@@ -176,30 +186,7 @@ fn train_takes_torchvision_resnet50_weights() {
         .save_torchvision(&depth)
         .unwrap();
     let run = dir.join("run");
-    let args = |extra: &[&str]| -> Vec<String> {
-        let base = [
-            "train",
-            "--bench",
-            &b,
-            "--model",
-            "sasra",
-            "--preset",
-            "tiny",
-            "--out",
-            &run.to_string_lossy(),
-            "--regime",
-            "tf",
-            "--train-episodes",
-            "1",
-            "--val-episodes",
-            "1",
-            "--max-epochs",
-            "1",
-            "--batch-size",
-            "1",
-        ];
-        base.iter().chain(extra).map(|s| s.to_string()).collect()
-    };
+    let args = |extra: &[&str]| train_args(&b, "tiny", &run, "1", extra);
     let (rgb_s, depth_s) = (rgb.to_string_lossy(), depth.to_string_lossy());
     let weights = [
         "--backbone",

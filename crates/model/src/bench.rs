@@ -38,15 +38,10 @@ pub struct BenchReport {
     pub shards: usize,
 }
 
-/// A report as one JSON line.
-fn json_line(report: &impl Serialize) -> String {
-    serde_json::to_string(report).unwrap_or_default()
-}
-
 impl BenchReport {
     /// One JSON line.
     pub fn to_json_line(&self) -> String {
-        json_line(self)
+        serde_json::to_string(self).unwrap_or_default()
     }
 }
 
@@ -212,13 +207,6 @@ pub struct EncoderBenchReport {
     /// Median seconds of one pretraining step from the frames' bytes and targets (input
     /// tensors, both encoders and the four heads: forward, the four losses, backward, Adam).
     pub pretrain_step_s: f64,
-}
-
-impl EncoderBenchReport {
-    /// One JSON line.
-    pub fn to_json_line(&self) -> String {
-        json_line(self)
-    }
 }
 
 /// Times the backbones' forward over [`BENCH_ENCODE_FRAMES`] frames and one pretraining step

@@ -409,20 +409,18 @@ fn contiguous_f32(t: &FlexTensor) -> FlexTensor {
     t.to_contiguous()
 }
 
-/// The forward pass on contiguous f32 tensors (see [`contiguous_f32`]).
+/// The forward pass on contiguous f32 tensors (see [`contiguous_f32`]), and its geometry.
 fn forward_tensor(
     x: &FlexTensor,
     w: &FlexTensor,
     b: &FlexTensor,
     stride: usize,
     padding: usize,
-) -> FlexTensor {
+) -> (FlexTensor, Geometry) {
     let g = Geometry::new(&dims(x), &dims(w), stride, padding);
     let y = forward(&g, x.storage(), w.storage(), b.storage());
-    f32_tensor(
-        y,
-        vec![g.samples, g.out_channels, g.out_height, g.out_width],
-    )
+    let shape = vec![g.samples, g.out_channels, g.out_height, g.out_width];
+    (f32_tensor(y, shape), g)
 }
 
 impl ConvBackend for Flex {
@@ -440,22 +438,22 @@ impl ConvBackend for Flex {
             stride,
             padding,
         )
+        .0
     }
 }
 
 /// The backward step of [`ConvBackend::conv2d_relu`]; its state is `x`, the weight, the
-/// output and the geometry.
+/// output and the forward pass's geometry.
 #[derive(Debug)]
 struct Conv2dRelu;
 
 impl Backward<Flex, 3> for Conv2dRelu {
-    type State = (FlexTensor, FlexTensor, FlexTensor, usize, usize);
+    type State = (FlexTensor, FlexTensor, FlexTensor, Geometry);
 
     fn backward(self, ops: Ops<Self::State, 3>, grads: &mut Gradients, _: &mut Checkpointer) {
         let [node_x, node_w, node_b] = ops.parents;
         let dy = contiguous_f32(&grads.consume::<Flex>(&ops.node));
-        let (x, w, y, stride, padding) = ops.state;
-        let g = Geometry::new(&dims(&x), &dims(&w), stride, padding);
+        let (x, w, y, g) = ops.state;
         let (dx, dw, db) = backward(
             &g,
             x.storage::<f32>(),
@@ -489,13 +487,13 @@ impl<C: CheckpointStrategy> ConvBackend for Autodiff<Flex, C> {
             contiguous_f32(weight.primitive()),
             contiguous_f32(bias.primitive()),
         );
-        let y = forward_tensor(&xc, &wc, &bc, stride, padding);
+        let (y, g) = forward_tensor(&xc, &wc, &bc, stride, padding);
         match Conv2dRelu
             .prepare::<C>([x.node(), weight.node(), bias.node()])
             .compute_bound()
             .stateful()
         {
-            OpsKind::Tracked(prep) => prep.finish((xc, wc, y.clone(), stride, padding), y),
+            OpsKind::Tracked(prep) => prep.finish((xc, wc, y.clone(), g), y),
             OpsKind::UnTracked(prep) => prep.finish(y),
         }
     }

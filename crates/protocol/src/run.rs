@@ -286,10 +286,6 @@ impl Run {
             let beside = opts.start_checkpoint.as_ref()?.with_file_name(BACKBONES);
             beside.is_file().then_some(beside)
         });
-        if let Some(src) = &source {
-            // The encoders must fit the model before anything is written.
-            Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(src)?;
-        }
         let backbones = if backbones_file.is_file() {
             if let Some(src) = &source {
                 if hash(src)? != hash(&backbones_file)? {
@@ -305,9 +301,11 @@ impl Run {
             }
             Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(&backbones_file)?
         } else if let Some(src) = &source {
+            // The encoders must fit the model before anything is written.
+            let b = Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(src)?;
             let bytes = std::fs::read(src).map_err(io(src))?;
             write_atomic(&backbones_file, &bytes)?;
-            Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?.load(&backbones_file)?
+            b
         } else {
             let b = Backbones::new(&model_cfg, &backend::cpu(), opts.seed)?;
             b.save(&backbones_file)?;

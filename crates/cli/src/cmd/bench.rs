@@ -29,21 +29,20 @@ impl Steal {
         Self(Self::read())
     }
 
-    /// The bench's JSON line with `cpu_steal` (the fraction of all CPU time stolen since
-    /// [`Steal::start`]) added where it can be known.
-    fn annotate(&self, line: &str) -> String {
-        let (Some([s0, t0]), Some([s1, t1])) = (self.0, Self::read()) else {
-            return line.to_string();
-        };
-        let Ok(serde_json::Value::Object(mut map)) = serde_json::from_str(line) else {
-            return line.to_string();
-        };
-        let fraction = (s1 - s0) as f64 / (t1 - t0).max(1) as f64;
-        map.insert(
-            "cpu_steal".into(),
-            json!((fraction * 1000.0).round() / 1000.0),
-        );
-        serde_json::Value::Object(map).to_string()
+    /// The bench's report as one JSON line, with `cpu_steal` (the fraction of all CPU time
+    /// stolen since [`Steal::start`]) added where it can be known.
+    fn annotate(&self, report: &impl serde::Serialize) -> Result<String> {
+        let mut v = serde_json::to_value(report)?;
+        if let (Some([s0, t0]), Some([s1, t1]), Some(map)) =
+            (self.0, Self::read(), v.as_object_mut())
+        {
+            let fraction = (s1 - s0) as f64 / (t1 - t0).max(1) as f64;
+            map.insert(
+                "cpu_steal".into(),
+                json!((fraction * 1000.0).round() / 1000.0),
+            );
+        }
+        Ok(v.to_string())
     }
 }
 
@@ -70,7 +69,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 a.steps,
             )
         })?;
-        say!("{}", steal.annotate(&r.to_json_line()));
+        say!("{}", steal.annotate(&r)?);
         return Ok(());
     }
     if a.target == BenchTarget::Encoders {
@@ -80,7 +79,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let preset = super::train::model_preset(a.preset);
         let steal = Steal::start();
         let r = pool.install(|| sasra_model::bench_encoders(preset, 5))?;
-        say!("{}", steal.annotate(&r.to_json_line()));
+        say!("{}", steal.annotate(&r)?);
         return Ok(());
     }
     let Some(scene) = &a.scene else {
