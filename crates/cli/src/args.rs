@@ -272,6 +272,13 @@ pub struct TrainArgs {
     #[arg(long)]
     pub shards: Option<usize>,
 
+    /// Take the teacher-forcing trajectories from another run's store (its directory or its
+    /// store.redb) instead of collecting them: allowed when both runs see the same
+    /// observations (benchmark, --train-episodes, --seed, encoders, cameras, map; Seq2Seq and
+    /// CMA share one, as do the models with a map), refused naming the first that differs.
+    /// The source must not be in use by a running process.
+    #[arg(long, requires = "bench")]
+    pub store_from: Option<PathBuf>,
     /// The protocol: a benchmark directory with train/, val_seen/ and scenes/.
     #[arg(long, conflicts_with_all = ["split", "iterations"])]
     pub bench: Option<PathBuf>,

@@ -310,6 +310,90 @@ fn protocol_errors_name_the_file_and_the_field() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[test]
+fn a_run_takes_the_trajectories_of_another_that_sees_the_same_observations() {
+    let dir = temp_dir("protocol-store-from");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    tiny_bench(&dir.join("bench"), 3);
+    let model = |kind: &str, out: &str, extra: &[&str]| {
+        let mut v = protocol_args(&d("bench"), &d(out), &["--regime", "tf"]);
+        let at = v.iter().position(|a| a == "sasra").unwrap();
+        v[at] = kind.into();
+        let at = v.iter().position(|a| a == "--max-epochs").unwrap();
+        v[at + 1] = "1".into();
+        v.extend(extra.iter().map(|s| (*s).to_owned()));
+        v
+    };
+    sasra(&refs(&model("seq2seq", "s2s", &[])));
+    // CMA from Seq2Seq's store, and CMA collecting its own: the same training bytes.
+    sasra(&refs(&model("cma", "shared", &["--store-from", &d("s2s")])));
+    sasra(&refs(&model("cma", "own", &[])));
+    let ckpt = "last/checkpoint.safetensors";
+    assert_eq!(
+        read(&dir.join("shared").join(ckpt)),
+        read(&dir.join("own").join(ckpt))
+    );
+    let log = String::from_utf8(read(&dir.join("shared/log.jsonl"))).unwrap();
+    let import = log
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .find(|v| v["event"] == "store_import")
+        .expect("a store_import line");
+    assert_eq!(import["trajectories"], 6, "{import}");
+    assert!(
+        !log.contains("\"event\":\"collect\""),
+        "nothing left to collect: {log}"
+    );
+    // Resuming the finished run with the flag does nothing new.
+    sasra(&refs(&model("cma", "shared", &["--store-from", &d("s2s")])));
+
+    // A model with a map sees other observations; another training subset is other episodes.
+    let err = sasra_fails(&refs(&model("sasra", "m", &["--store-from", &d("s2s")])));
+    assert!(
+        err.contains("store-from") || err.contains("store_from"),
+        "{err}"
+    );
+    assert!(
+        err.contains("observations.") && err.contains("s2s"),
+        "{err}"
+    );
+    // Another training subset: the episodes the source holds are copied, the rest collected.
+    let mut fewer = model("cma", "f", &["--store-from", &d("s2s/store.redb")]);
+    let at = fewer.iter().position(|a| a == "--train-episodes").unwrap();
+    fewer[at + 1] = "4".into();
+    sasra(&refs(&fewer));
+    let log = String::from_utf8(read(&dir.join("f/log.jsonl"))).unwrap();
+    let lines: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let count = |event: &str, key: &str| -> u64 {
+        lines
+            .iter()
+            .filter(|v| v["event"] == event)
+            .map(|v| v[key].as_u64().unwrap())
+            .sum()
+    };
+    assert_eq!(
+        count("store_import", "trajectories") + count("collect", "episodes"),
+        4,
+        "{log}"
+    );
+    // Another seed draws other encoders.
+    let err = sasra_fails(&refs(&model(
+        "cma",
+        "h",
+        &["--store-from", &d("s2s"), "--seed", "1"],
+    )));
+    assert!(err.contains("backbones") || err.contains("seed"), "{err}");
+    let err = sasra_fails(&refs(&model("cma", "g", &["--store-from", &d("nowhere")])));
+    assert!(
+        err.contains("nowhere") && err.contains("no such file"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A tmpfs mounted for one test, unmounted when dropped.
 struct SmallDisk {
     dir: std::path::PathBuf,

@@ -236,7 +236,7 @@ pub fn check_same(
     }
 }
 
-fn first_difference(
+pub(crate) fn first_difference(
     a: &serde_json::Value,
     b: &serde_json::Value,
     at: String,

@@ -90,6 +90,11 @@ pub struct RunOptions {
     /// bytes for a given count on any machine). `None`: the count a resumed run recorded, else
     /// one per core.
     pub shards: Option<usize>,
+    /// Another run's store (its `store.redb`, or the run directory) to take the teacher-forcing
+    /// trajectories from instead of collecting them, when both runs see the same observations
+    /// (see [`observation_identity`]): Seq2Seq and CMA, say, share one. Not part of the run's
+    /// identity: the trajectories are the same bytes either way.
+    pub store_from: Option<PathBuf>,
 }
 
 /// The stage a progress report is about.
@@ -172,6 +177,9 @@ pub fn run(
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<RunReport, ProtocolError> {
     let mut r = Run::open(opts)?;
+    if let Some(src) = &opts.store_from {
+        r.import_store(src, progress)?;
+    }
     loop {
         let mut state = r.state.clone();
         if state.finished {
@@ -209,6 +217,75 @@ pub fn run(
     r.report()
 }
 
+/// What a teacher-forcing trajectory depends on besides the benchmark, the episodes, the seed
+/// and the frozen encoders: the cameras and limits the expert walks under, the map the agent
+/// keeps (none for models without one), the step cap, and the encoders' kind and widths. Two
+/// runs with the same identity record the same bytes, whatever their models' other fields.
+///
+/// # Errors
+/// A map config that does not fit the model.
+pub fn observation_identity(
+    model: &ModelConfig,
+    map: &MapConfig,
+    env: &EnvConfig,
+) -> Result<serde_json::Value, ProtocolError> {
+    let map = if model.uses_map() {
+        Some(map_config_for(model, map)?)
+    } else {
+        None
+    };
+    Ok(serde_json::json!({
+        "env": env_config_for(model, env),
+        "map": map,
+        "max_steps": model.max_steps,
+        "backbone": model.backbone,
+        "rgb_channels": model.rgb_channels,
+        "depth_channels": model.depth_channels,
+    }))
+}
+
+/// A store's identity with its model, map and environment replaced by what its teacher-forcing
+/// trajectories depend on ([`observation_identity`]), and without the DAgger settings or the
+/// training subset's size (an episode's trajectory does not depend on which others are drawn).
+fn store_view(
+    identity: &serde_json::Value,
+    path: &Path,
+) -> Result<serde_json::Value, ProtocolError> {
+    fn field<T: for<'de> Deserialize<'de>>(
+        v: &serde_json::Value,
+        name: &str,
+        path: &Path,
+    ) -> Result<T, ProtocolError> {
+        serde_json::from_value(v.get(name).cloned().unwrap_or_default()).map_err(|e| {
+            ProtocolError::Store {
+                path: path.to_path_buf(),
+                problem: format!("identity field `{name}`: {e}"),
+            }
+        })
+    }
+    let model: ModelConfig = field(identity, "model", path)?;
+    let map: MapConfig = field(identity, "map", path)?;
+    let env: EnvConfig = field(identity, "env", path)?;
+    let mut view = identity.clone();
+    if let Some(obj) = view.as_object_mut() {
+        for k in [
+            "model",
+            "map",
+            "env",
+            "train_episodes",
+            "dagger_episodes",
+            "dagger_beta",
+        ] {
+            obj.remove(k);
+        }
+        obj.insert(
+            "observations".into(),
+            observation_identity(&model, &map, &env)?,
+        );
+    }
+    Ok(view)
+}
+
 fn checkpoint_name(epoch: usize) -> String {
     format!("{CHECKPOINTS_DIR}/epoch_{epoch:03}")
 }
@@ -219,6 +296,8 @@ struct Run {
     dir: PathBuf,
     state: RunState,
     store: FeatureStore,
+    /// What the store was made with (checked on every open).
+    store_identity: serde_json::Value,
     backbones: Backbones,
     env: EnvConfig,
     map: MapConfig,
@@ -378,6 +457,7 @@ impl Run {
             dir,
             state,
             store,
+            store_identity,
             backbones,
             env,
             map,
@@ -401,6 +481,80 @@ impl Run {
         r.check_store_complete()?;
         r.log(serde_json::json!({"event": "open", "state": r.state}))?;
         Ok(r)
+    }
+
+    /// Takes round 0 from another run's store (`--store-from`) when the two runs' trajectories
+    /// would be the same bytes: the same benchmark, seed and frozen encoders, and the same
+    /// [`observation_identity`], whatever the models behind them. This run's training episodes
+    /// that the source holds are copied; the others (and any already here) are left to the
+    /// collection.
+    /// Nothing to do once round 0 is collected (a resumed run).
+    fn import_store(
+        &self,
+        src: &Path,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<(), ProtocolError> {
+        if self.state.collected > 0 {
+            return Ok(());
+        }
+        if self.opts.start_checkpoint.is_some() {
+            return Err(ProtocolError::Options {
+                field: "store_from",
+                problem: "a --regime dagger run collects no teacher-forcing trajectories to take"
+                    .into(),
+            });
+        }
+        let file = if src.is_dir() {
+            src.join(STORE_FILE)
+        } else {
+            src.to_path_buf()
+        };
+        let same_file = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if same_file(&file, self.store.path()) {
+            return Err(ProtocolError::Options {
+                field: "store_from",
+                problem: format!("{} is this run's own store", file.display()),
+            });
+        }
+        let (source, identity) = FeatureStore::open_existing(&file)?;
+        let theirs = store_view(&identity, &file)?;
+        let ours = store_view(&self.store_identity, self.store.path())?;
+        if let Some((field, was, is)) =
+            crate::config::first_difference(&theirs, &ours, String::new())
+        {
+            return Err(ProtocolError::Options {
+                field: "store_from",
+                problem: format!(
+                    "{}: its trajectories were made with {field} = {was}; this run's are made with {field} = {is}, so they are not this run's",
+                    file.display()
+                ),
+            });
+        }
+        let keys: Vec<(u32, u64)> = self
+            .round_specs(0)
+            .into_iter()
+            .map(|s| (0, s.episode_id))
+            .collect();
+        let (total, started) = (keys.len(), Instant::now());
+        let stage = Stage::Collect { round: 0 };
+        let had = self.store.keys()?.len();
+        let copied = self
+            .store
+            .copy_from(&source, &keys, COMMIT_EVERY * 4, |n| {
+                progress(Progress {
+                    stage,
+                    done: had + n,
+                    total,
+                    loss: None,
+                })
+            })?;
+        self.log(serde_json::json!({
+            "event": "store_import", "from": file, "trajectories": copied,
+            "seconds": started.elapsed().as_secs_f64(),
+        }))
     }
 
     /// Copies the `dagger` regime's starting checkpoint into the run (weights, config,

@@ -115,6 +115,96 @@ impl FeatureStore {
         Ok(store)
     }
 
+    /// Opens a store that must already exist, to read from (another run's, say), with the
+    /// identity it was made with; never creates a file.
+    ///
+    /// # Errors
+    /// [`ProtocolError::Store`] for a missing, unreadable or damaged file, a store of another
+    /// record format, or a store in use by a running process (redb locks the file).
+    pub fn open_existing(path: &Path) -> Result<(FeatureStore, serde_json::Value), ProtocolError> {
+        if !path.is_file() {
+            return Err(ProtocolError::Store {
+                path: path.to_path_buf(),
+                problem: "no such file (expected a run's store.redb)".into(),
+            });
+        }
+        let db = Database::builder()
+            .set_check_integrity_on_open(true)
+            .open(path)
+            .map_err(|e| store_error(path, e.into()))?;
+        let store = FeatureStore {
+            db,
+            path: path.to_path_buf(),
+        };
+        let Some((identity, record_version)) = store.stored_meta()? else {
+            return Err(ProtocolError::Store {
+                path: path.to_path_buf(),
+                problem: "holds no identity: not a feature store".into(),
+            });
+        };
+        store.check_record_version(&record_version)?;
+        Ok((store, identity))
+    }
+
+    /// Copies the trajectories of `keys` that `src` holds and this store does not, as `src`
+    /// stores them (no decoding), `per_commit` trajectories to a transaction; `progress` gets
+    /// the count copied so far after each commit. Returns how many were copied.
+    ///
+    /// # Errors
+    /// An unreadable `src` or a failed write (what was committed stays).
+    pub fn copy_from(
+        &self,
+        src: &FeatureStore,
+        keys: &[TrajKey],
+        per_commit: usize,
+        mut progress: impl FnMut(usize),
+    ) -> Result<usize, ProtocolError> {
+        let here: std::collections::BTreeSet<TrajKey> = self.keys()?.into_iter().collect();
+        let there: std::collections::BTreeMap<TrajKey, IndexEntry> =
+            src.index()?.into_iter().collect();
+        let todo: Vec<(TrajKey, IndexEntry)> = keys
+            .iter()
+            .filter(|k| !here.contains(k))
+            .filter_map(|k| there.get(k).map(|e| (*k, *e)))
+            .collect();
+        let (read_fail, write_fail) = (
+            |e: redb::Error| store_error(&src.path, e),
+            |e: redb::Error| store_error(&self.path, e),
+        );
+        let r = src.db.begin_read().map_err(|e| read_fail(e.into()))?;
+        let from = r
+            .open_table(TRAJECTORIES)
+            .map_err(|e| read_fail(e.into()))?;
+        let mut copied = 0;
+        for batch in todo.chunks(per_commit.max(1)) {
+            let w = self.db.begin_write().map_err(|e| write_fail(e.into()))?;
+            {
+                let mut table = w
+                    .open_table(TRAJECTORIES)
+                    .map_err(|e| write_fail(e.into()))?;
+                let mut index = w.open_table(INDEX).map_err(|e| write_fail(e.into()))?;
+                for &((round, episode), entry) in batch {
+                    let chunks = from
+                        .range((round, episode, 0)..=(round, episode, u32::MAX))
+                        .map_err(|e| read_fail(e.into()))?;
+                    for chunk in chunks {
+                        let (k, v) = chunk.map_err(|e| read_fail(e.into()))?;
+                        table
+                            .insert(k.value(), v.value())
+                            .map_err(|e| write_fail(e.into()))?;
+                    }
+                    index
+                        .insert((round, episode), entry)
+                        .map_err(|e| write_fail(e.into()))?;
+                }
+            }
+            w.commit().map_err(|e| write_fail(e.into()))?;
+            copied += batch.len();
+            progress(copied);
+        }
+        Ok(copied)
+    }
+
     /// Refuses a store whose records are in format `found`, not this build's.
     fn check_record_version(&self, found: &str) -> Result<(), ProtocolError> {
         if found == VERSION.to_string() {

@@ -194,6 +194,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
         start_checkpoint: None,
         backbones: None,
         shards: None,
+        store_from: None,
     };
     eprintln!(
         "training a small SASRA on the tiny benchmark's train split ({})",

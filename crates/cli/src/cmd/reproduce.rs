@@ -412,6 +412,7 @@ impl Experiment {
             backbones: (self.pretrained && phase == Phase::Tf)
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
             shards: None,
+            store_from: None,
         };
         let report = super::train::run_protocol(&opts)?;
         if report.best_epoch.is_none() {

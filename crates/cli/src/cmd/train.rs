@@ -100,6 +100,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
             None => a.backbones.clone(),
         },
         shards: a.shards,
+        store_from: a.store_from.clone(),
     };
     let report = run_protocol(&opts)?;
     match (&report.best_epoch, &report.best) {
