@@ -272,6 +272,11 @@ pub struct TrainArgs {
     #[arg(long)]
     pub shards: Option<usize>,
 
+    /// Minutes between mid-epoch checkpoints (weights, Adam's state and the epoch's place),
+    /// so a killed run resumes inside the epoch it was in and ends with the same bytes; 0:
+    /// after every iteration. A paper-preset SASRA epoch is about a day on 2 cores.
+    #[arg(long, default_value_t = 30.0, requires = "bench")]
+    pub save_every: f64,
     /// Take the teacher-forcing trajectories from another run's store (its directory or its
     /// store.redb) instead of collecting them: allowed when both runs see the same
     /// observations (benchmark, --train-episodes, --seed, encoders, cameras, map; Seq2Seq and

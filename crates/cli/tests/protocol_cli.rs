@@ -161,8 +161,9 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
     tensorboard_sees(&run.join("events"), iterations as usize, epochs.len());
 
     // B: killed at several points (mid-collection, mid-epoch, mid-validation, mid-DAgger
-    // collection, mid-DAgger epoch), resumed each time, then run to the end.
-    let b = protocol_args(&d("bench"), &d("b"), &[]);
+    // collection, mid-DAgger epoch), resumed each time, then run to the end. It commits a
+    // checkpoint after every iteration, so its killed epochs resume where they were.
+    let b = protocol_args(&d("bench"), &d("b"), &["--save-every", "0"]);
     let last_tf = tf - 1;
     for point in [
         "collect0:5".to_owned(),
@@ -192,6 +193,31 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
         let f = format!("val/epoch_{i:03}/episodes.jsonl");
         assert!(read(&run.join(&f)) == read(&other.join(&f)), "{f} differs");
     }
+    // Both killed epochs went on from their second batch, and the epoch's line says so.
+    let log = std::fs::read_to_string(other.join("log.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let resumed: Vec<(u64, u64)> = lines
+        .iter()
+        .filter(|l| l["event"] == "epoch_resumed")
+        .map(|l| (l["epoch"].as_u64().unwrap(), l["batches"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(resumed, vec![(0, 1), (last_tf as u64 + 2, 1)], "{log}");
+    let segments = |epoch: u64| {
+        lines
+            .iter()
+            .find(|l| l["event"] == "epoch" && l["epoch"] == epoch)
+            .map(|l| l["segments"].as_u64().unwrap())
+    };
+    assert_eq!(segments(0), Some(2));
+    assert_eq!(segments(last_tf as u64 + 1), Some(1));
+    let names: Vec<String> = std::fs::read_dir(other.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!names.iter().any(|n| n.starts_with("partial")), "{names:?}");
 
     // Re-running a finished run changes nothing; a changed option is refused by name.
     sasra(&refs(&a));

@@ -24,7 +24,7 @@ pub use config::{BenchIdentity, ProtocolConfig, Regime, RunConfig};
 pub use error::ProtocolError;
 pub use record::Trajectory;
 pub use run::{
-    observation_identity, run, write_split_subset, Progress, RunOptions, RunReport, RunState,
-    Stage, CHECKPOINTS_DIR, LOG_FILE, RESULTS_FILE, RUN_FILE, STATE_FILE, STORE_FILE,
+    observation_identity, run, write_split_subset, PartialEpoch, Progress, RunOptions, RunReport,
+    RunState, Stage, CHECKPOINTS_DIR, LOG_FILE, RESULTS_FILE, RUN_FILE, STATE_FILE, STORE_FILE,
 };
 pub use store::{FeatureStore, StoreStats, TrajKey};

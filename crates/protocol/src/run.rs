@@ -95,6 +95,11 @@ pub struct RunOptions {
     /// (see [`observation_identity`]): Seq2Seq and CMA, say, share one. Not part of the run's
     /// identity: the trajectories are the same bytes either way.
     pub store_from: Option<PathBuf>,
+    /// Within an epoch, a checkpoint of the weights, Adam's state and the epoch's place is
+    /// committed once this much time has passed since the last one (`Duration::ZERO`: after
+    /// every iteration), so a killed run resumes mid-epoch; `None`: only at epoch ends. Not
+    /// part of the run's identity: the bytes are the same either way.
+    pub save_every: Option<std::time::Duration>,
 }
 
 /// The stage a progress report is about.
@@ -153,6 +158,28 @@ pub struct RunState {
     /// Whether teacher forcing stopped early (before `max_epochs`).
     pub stopped_early: bool,
     pub finished: bool,
+    /// The epoch in progress, where a mid-epoch checkpoint left it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partial: Option<PartialEpoch>,
+}
+
+/// An epoch part-trained: its first `batches` batches are in `checkpoint`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartialEpoch {
+    pub epoch: usize,
+    /// Batches trained (the index of the next one in the epoch's seeded order).
+    pub batches: usize,
+    /// The checkpoint after them, relative to the run.
+    pub checkpoint: String,
+    /// The losses of those batches, summed (the epoch's mean loss needs them).
+    pub loss_sum: f64,
+    /// Episode-steps of those batches.
+    pub steps: usize,
+    /// Training seconds spent on them, over every process that worked on the epoch.
+    pub seconds: f64,
+    /// Processes that worked on the epoch so far.
+    pub segments: usize,
 }
 
 /// What a finished run did.
@@ -658,6 +685,7 @@ impl Run {
         let keep: Vec<String> = [
             self.state.last.clone(),
             self.state.best.map(checkpoint_name),
+            self.state.partial.as_ref().map(|p| p.checkpoint.clone()),
         ]
         .into_iter()
         .flatten()
@@ -862,15 +890,15 @@ impl Run {
         })
     }
 
-    /// A trainer from the `last` checkpoint (weights, Adam, iteration count), or a fresh model.
-    fn load_trainer(&self) -> Result<Trainer, ProtocolError> {
+    /// A trainer from `checkpoint` (weights, Adam, iteration count), or a fresh model.
+    fn load_trainer(&self, checkpoint: Option<&String>) -> Result<Trainer, ProtocolError> {
         let tcfg = TrainerConfig {
             lr: self.cfg.protocol.min_lr,
             grad_clip_norm: self.cfg.protocol.grad_clip_norm,
             shards: self.cfg.shards,
             ..TrainerConfig::default()
         };
-        let Some(last) = &self.state.last else {
+        let Some(last) = checkpoint else {
             let mut model = self
                 .cfg
                 .model
@@ -904,7 +932,11 @@ impl Run {
     fn train_epoch(&mut self, progress: &(dyn Fn(Progress) + Sync)) -> Result<(), ProtocolError> {
         let epoch = self.state.epochs.len();
         let round = self.state.round;
-        let mut trainer = self.load_trainer()?;
+        let partial = self.state.partial.clone().filter(|p| p.epoch == epoch);
+        let mut trainer = match &partial {
+            Some(p) => self.load_trainer(Some(&p.checkpoint))?,
+            None => self.load_trainer(self.state.last.as_ref())?,
+        };
         let mut keys = self.store.keys()?;
         keys.retain(|k| k.0 <= round);
         Rng::derive(self.cfg.seed, 0xe90c_0000 + epoch as u64).shuffle(&mut keys);
@@ -912,8 +944,20 @@ impl Run {
         let n = batches.len();
         let stage = Stage::Train { epoch, round };
         let started = Instant::now();
+        let mut last_save = started;
         let (mut sum, mut steps, mut lr) = (0.0f64, 0usize, 0.0);
-        for (b, chunk) in batches.iter().enumerate() {
+        let (first, before, segments) = match &partial {
+            Some(p) => {
+                (sum, steps) = (p.loss_sum, p.steps);
+                self.log(serde_json::json!({
+                    "event": "epoch_resumed", "epoch": epoch, "round": round,
+                    "batches": p.batches, "of": n, "seconds_before": p.seconds,
+                }))?;
+                (p.batches, p.seconds, p.segments + 1)
+            }
+            None => (0, 0.0, 1),
+        };
+        for (b, chunk) in batches.iter().enumerate().skip(first) {
             lr = self.cfg.protocol.lr_at(epoch as f64 + b as f64 / n as f64);
             trainer.set_lr(Some(lr));
             let data: Vec<_> = self
@@ -933,6 +977,25 @@ impl Run {
                 "event": "iteration", "epoch": epoch, "round": round,
                 "iteration": trainer.iteration(), "loss": loss, "lr": lr,
             }))?;
+            let due = self
+                .opts
+                .save_every
+                .is_some_and(|every| last_save.elapsed() >= every);
+            if due && b + 1 < n {
+                self.save_partial(
+                    &trainer,
+                    PartialEpoch {
+                        epoch,
+                        batches: b + 1,
+                        checkpoint: format!("{CHECKPOINTS_DIR}/partial_{epoch:03}_{:06}", b + 1),
+                        loss_sum: sum,
+                        steps,
+                        seconds: before + started.elapsed().as_secs_f64(),
+                        segments,
+                    },
+                )?;
+                last_save = Instant::now();
+            }
             progress(Progress {
                 stage,
                 done: b + 1,
@@ -940,7 +1003,7 @@ impl Run {
                 loss: Some(loss),
             });
         }
-        let seconds = started.elapsed().as_secs_f64();
+        let seconds = before + started.elapsed().as_secs_f64();
         let mean_loss = sum / n.max(1) as f64;
         self.scalars(
             epoch,
@@ -959,10 +1022,11 @@ impl Run {
         self.write_checkpoint(&name, &trainer.inference_model(), Some(&trainer), &info)?;
         self.log(serde_json::json!({
             "event": "epoch", "epoch": epoch, "round": round, "iterations": n,
-            "mean_loss": mean_loss, "seconds": seconds,
+            "mean_loss": mean_loss, "seconds": seconds, "segments": segments,
             "steps_per_s": steps as f64 / seconds.max(1e-9),
         }))?;
         let mut state = self.state.clone();
+        state.partial = None;
         state.epochs.push(EpochResult {
             epoch,
             round,
@@ -973,6 +1037,24 @@ impl Run {
         });
         state.epochs_in_round += 1;
         state.last = Some(name);
+        self.commit(state)
+    }
+
+    /// Commits a mid-epoch checkpoint: written whole under a new name, then named by the state
+    /// (the previous one is removed by the commit).
+    fn save_partial(&mut self, trainer: &Trainer, p: PartialEpoch) -> Result<(), ProtocolError> {
+        let info = serde_json::json!({
+            "epoch": p.epoch, "round": self.state.round, "iteration": trainer.iteration(),
+            "batches": p.batches,
+        });
+        self.write_checkpoint(
+            &p.checkpoint,
+            &trainer.inference_model(),
+            Some(trainer),
+            &info,
+        )?;
+        let mut state = self.state.clone();
+        state.partial = Some(p);
         self.commit(state)
     }
 

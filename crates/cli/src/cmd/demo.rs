@@ -195,6 +195,7 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
         backbones: None,
         shards: None,
         store_from: None,
+        save_every: None,
     };
     eprintln!(
         "training a small SASRA on the tiny benchmark's train split ({})",

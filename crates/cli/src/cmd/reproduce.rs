@@ -413,6 +413,7 @@ impl Experiment {
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
             shards: None,
             store_from: None,
+            save_every: Some(std::time::Duration::from_secs(30 * 60)),
         };
         let report = super::train::run_protocol(&opts)?;
         if report.best_epoch.is_none() {

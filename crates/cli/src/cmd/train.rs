@@ -66,6 +66,14 @@ fn imported_backbones(a: &TrainArgs, model: &ModelConfig) -> Result<Option<tempf
     Ok(Some(file))
 }
 
+/// `--save-every` minutes as the protocol's interval; a negative or non-finite count is refused.
+fn save_every(minutes: f64) -> Result<Option<std::time::Duration>> {
+    if !minutes.is_finite() || minutes < 0.0 {
+        bail!("--save-every {minutes}: expected minutes, 0 or more (0: after every iteration)");
+    }
+    Ok(Some(std::time::Duration::from_secs_f64(minutes * 60.0)))
+}
+
 fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Result<()> {
     let imported = imported_backbones(a, &model)?;
     let protocol = ProtocolConfig {
@@ -101,6 +109,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         },
         shards: a.shards,
         store_from: a.store_from.clone(),
+        save_every: save_every(a.save_every)?,
     };
     let report = run_protocol(&opts)?;
     match (&report.best_epoch, &report.best) {
