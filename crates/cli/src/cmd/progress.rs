@@ -31,6 +31,9 @@ struct Plain {
     message: String,
     done: usize,
     total: usize,
+    /// The count at the first report: work a resumed job had already done is not this
+    /// process's rate.
+    first: Option<usize>,
 }
 
 impl Progress {
@@ -46,18 +49,26 @@ impl Progress {
                 message: String::new(),
                 done: 0,
                 total: 0,
+                first: None,
             }),
         }
     }
 
     /// `done` of `total`.
     pub fn update(&self, done: usize, total: usize) {
+        let mut p = self.plain.lock().unwrap_or_else(|e| e.into_inner());
+        let first = p.first.is_none();
+        if first {
+            (p.first, p.started) = (Some(done), Instant::now());
+        }
         if let Some(bar) = &self.bar {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
+            if first {
+                bar.reset_eta();
+            }
             return;
         }
-        let mut p = self.plain.lock().unwrap_or_else(|e| e.into_inner());
         (p.done, p.total) = (done, total);
         let due = p
             .last_line
@@ -89,7 +100,7 @@ fn line(what: &str, p: &Plain) -> String {
     let secs = p.started.elapsed().as_secs_f64();
     // A tenth of a second in, a rate says nothing yet.
     let rate = if secs >= 0.1 {
-        p.done as f64 / secs
+        p.done.saturating_sub(p.first.unwrap_or(0)) as f64 / secs
     } else {
         0.0
     };
@@ -167,5 +178,26 @@ pub fn abort_if(hook: &Option<(String, usize)>, key: &str, done: usize) {
             eprintln!("SASRA_TEST_ABORT_AT={stage}:{n}: aborting");
             std::process::abort();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn a_resumed_job_is_timed_on_its_own_work() {
+        let p = Plain {
+            started: Instant::now() - Duration::from_secs(10),
+            last_line: None,
+            message: String::new(),
+            done: 110,
+            total: 120,
+            first: Some(100),
+        };
+        let text = line("episodes", &p);
+        assert!(text.starts_with("episodes: 110/120 (91.7%)"), "{text}");
+        assert!(text.contains(", 1.0/s, eta 10 s"), "{text}");
     }
 }
