@@ -20,7 +20,7 @@ use sasra_experiments::report::{VAL_SEEN, VAL_UNSEEN, VAL_UNSEEN_SHUFFLED};
 use sasra_experiments::{Results, Scale, ScaleConfig};
 use sasra_map::MapConfig;
 use sasra_model::ModelConfig;
-use sasra_protocol::RunOptions;
+use sasra_protocol::{observation_identity, FeatureStore, RunOptions, STORE_FILE};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -412,7 +412,10 @@ impl Experiment {
             backbones: (self.pretrained && phase == Phase::Tf)
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
             shards: None,
-            store_from: None,
+            store_from: match phase {
+                Phase::Tf => self.store_source(arm, seed)?,
+                Phase::Dagger => None,
+            },
             save_every: Some(std::time::Duration::from_secs(30 * 60)),
         };
         let report = super::train::run_protocol(&opts)?;
@@ -423,6 +426,37 @@ impl Experiment {
             );
         }
         Ok(())
+    }
+
+    /// The teacher-forcing run of an earlier arm (same seed) whose collected store this arm's
+    /// can take (`--store-from`): the first that sees the same observations, has finished its
+    /// collection and is not open in another process. `None`: this arm collects its own.
+    fn store_source(&self, arm: &Arm, seed: u64) -> Result<Option<PathBuf>> {
+        let observations = |a: &Arm| -> Result<serde_json::Value> {
+            let model = a.model(self.cfg.model_preset)?;
+            Ok(observation_identity(
+                &model,
+                &MapConfig::default(),
+                &EnvConfig::default(),
+            )?)
+        };
+        let ours = observations(arm)?;
+        for earlier in self.arms.iter().take_while(|a| a.key != arm.key) {
+            let dir = self.run_dir(earlier, Phase::Tf, seed);
+            let collected = std::fs::read(dir.join(sasra_protocol::STATE_FILE))
+                .ok()
+                .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+                .and_then(|v| v["collected"].as_u64())
+                .is_some_and(|n| n >= 1);
+            if !collected || observations(earlier)? != ours {
+                continue;
+            }
+            // A store another process has open (reproduce --arms beside this one) is locked.
+            if FeatureStore::open_existing(&dir.join(STORE_FILE)).is_ok() {
+                return Ok(Some(dir));
+            }
+        }
+        Ok(None)
     }
 
     fn eval(&self, agent: Agent, seed: u64, split: &'static str) -> Result<()> {
