@@ -23,6 +23,7 @@ use burn::nn::{
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use crate::data::InstructionBatch;
+use crate::dropout::{dropout, feed_forward};
 use crate::fused::{attention_inference, softmax_last};
 use crate::ModelConfig;
 
@@ -76,8 +77,8 @@ pub fn self_attend(
     for layer in &encoder.layers {
         debug_assert!(!layer.norm_first, "our transformers are post-norm");
         let attended = attend(&layer.mha, x.clone(), x.clone(), pad.clone(), None);
-        x = layer.norm_1.forward(x + layer.dropout.forward(attended));
-        let ff = layer.dropout.forward(layer.pwff.forward(x.clone()));
+        x = layer.norm_1.forward(x + dropout(&layer.dropout, attended));
+        let ff = dropout(&layer.dropout, feed_forward(&layer.pwff, x.clone()));
         x = layer.norm_2.forward(x + ff);
     }
     x
@@ -180,9 +181,9 @@ impl CrossAttentionLayer {
             memory.values,
             Some(memory_pad),
         );
-        let attended = self.dropout.forward(attended);
+        let attended = dropout(&self.dropout, attended);
         let y = self.norm_1.forward(x + attended);
-        let ff = self.dropout.forward(self.pwff.forward(y.clone()));
+        let ff = dropout(&self.dropout, feed_forward(&self.pwff, y.clone()));
         self.norm_2.forward(y + ff)
     }
 }
@@ -301,7 +302,7 @@ fn attend_projected(
         let [_, q_len, len] = mask.dims();
         scores = scores.mask_fill(mask.reshape([b, 1, q_len, len]), mha.min_float);
     }
-    let weights = mha.dropout.forward(softmax_last(scores));
+    let weights = dropout(&mha.dropout, softmax_last(scores));
     let context = weights
         .matmul(values)
         .swap_dims(1, 2)

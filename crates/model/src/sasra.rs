@@ -4,19 +4,18 @@
 use burn::module::{Module, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::pool::{AdaptiveAvgPool2d, AdaptiveAvgPool2dConfig};
-use burn::nn::transformer::{
-    TransformerDecoder, TransformerDecoderConfig, TransformerDecoderInput, TransformerEncoder,
-};
+use burn::nn::transformer::{TransformerDecoder, TransformerDecoderConfig, TransformerEncoder};
 use burn::nn::{
     Embedding, EmbeddingConfig, Gru, GruConfig, Initializer, Linear, LinearConfig, Relu,
 };
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use crate::blocks::{
-    attend_cached, causal_mask, encoder_config, self_attend, sinusoidal, split_heads,
+    attend, attend_cached, causal_mask, encoder_config, self_attend, sinusoidal, split_heads,
     CrossAttentionLayer, LanguageEncoder, ProjectedMemory, LAYER_NORM_EPS,
 };
 use crate::config::{Ablation, MapPosition, DEPTH_GRID, PREV_ACTION_VOCAB};
+use crate::dropout::{dropout, feed_forward};
 use crate::ModelConfig;
 
 /// Map tokens with the Gaussian positional encoding through self-attention (the first half of
@@ -306,11 +305,31 @@ impl HybridActionDecoder {
             return self.head(h);
         };
         let [b, t, hidden] = h.dims();
-        let x = h + sinusoidal(0, t, hidden, &v.device()).unsqueeze::<3>();
-        let input = TransformerDecoderInput::new(x, v)
-            .target_mask_attn(causal_mask(b, t, &v_pad.device()))
-            .memory_mask_pad(v_pad);
-        self.head(decoder.forward(input))
+        let mut x = h + sinusoidal(0, t, hidden, &v.device()).unsqueeze::<3>();
+        let causal = causal_mask(b, t, &v_pad.device());
+        // burn's post-norm `TransformerDecoder::forward`, layer by layer, with the fused
+        // attention and the seeded dropout (crate::dropout).
+        for layer in &decoder.layers {
+            let attended = attend(
+                &layer.self_attn,
+                x.clone(),
+                x.clone(),
+                None,
+                Some(causal.clone()),
+            );
+            x = layer.norm_1.forward(x + dropout(&layer.dropout, attended));
+            let attended = attend(
+                &layer.cross_attn,
+                x.clone(),
+                v.clone(),
+                Some(v_pad.clone()),
+                None,
+            );
+            x = layer.norm_2.forward(x + dropout(&layer.dropout, attended));
+            let ff = dropout(&layer.dropout, feed_forward(&layer.pwff, x.clone()));
+            x = layer.norm_3.forward(x + ff);
+        }
+        self.head(x)
     }
 
     /// Projects `v` for every decoder layer's cross-attention, once per episode.

@@ -77,6 +77,10 @@ pub struct TrainerConfig {
     /// [`Trainer::train_step`]). Results are the same bytes for a given count whatever the
     /// number of threads or cores; another count gives the same step up to float rounding.
     pub shards: usize,
+    /// Seeds the dropout masks ([`crate::dropout`]): a step's masks are a function of it, the
+    /// iteration and the shard, so a run resumed from a checkpoint draws what an
+    /// uninterrupted one does.
+    pub dropout_seed: u64,
 }
 
 impl Default for TrainerConfig {
@@ -86,6 +90,7 @@ impl Default for TrainerConfig {
             grad_clip_norm: Some(1.0),
             schedule: LrSchedule::Constant,
             shards: SHARDS,
+            dropout_seed: 0,
         }
     }
 }
@@ -246,31 +251,38 @@ impl Trainer {
         let bounds = shard_bounds(episodes, shards);
         let total = episodes.len() as f32;
         let total_steps = episodes.iter().map(EpisodeData::steps).sum::<usize>();
-        let shard = |range: std::ops::Range<usize>| -> Result<(f32, GradientsParams), ModelError> {
-            let replica = self.model.clone().fork(&self.model.device());
-            let part = &episodes[range];
-            let batch = EpisodeBatch::new(replica.config(), part, &replica.device())?;
-            let loss = objective(&replica, &batch, part.len() as f32 / total, total_steps);
-            let value = tensor_to_vec(loss.clone())?
-                .first()
-                .copied()
-                .unwrap_or(f32::NAN);
-            Ok((
-                value,
-                GradientsParams::from_grads(loss.backward(), &replica),
-            ))
+        let (seed, iteration) = (self.cfg.dropout_seed, self.iteration);
+        let shard = |index: usize,
+                     range: std::ops::Range<usize>|
+         -> Result<(f32, GradientsParams), ModelError> {
+            let stream = crate::dropout::stream_seed(seed, iteration, index);
+            crate::dropout::with_stream(stream, || {
+                let replica = self.model.clone().fork(&self.model.device());
+                let part = &episodes[range];
+                let batch = EpisodeBatch::new(replica.config(), part, &replica.device())?;
+                let loss = objective(&replica, &batch, part.len() as f32 / total, total_steps);
+                let value = tensor_to_vec(loss.clone())?
+                    .first()
+                    .copied()
+                    .unwrap_or(f32::NAN);
+                Ok((
+                    value,
+                    GradientsParams::from_grads(loss.backward(), &replica),
+                ))
+            })
         };
         let results: Vec<Result<(f32, GradientsParams), ModelError>> =
             std::thread::scope(|scope| {
                 let handles: Vec<_> = bounds[1..]
                     .iter()
-                    .map(|range| {
+                    .enumerate()
+                    .map(|(i, range)| {
                         let range = range.clone();
                         let shard = &shard;
-                        scope.spawn(move || shard(range))
+                        scope.spawn(move || shard(i + 1, range))
                     })
                     .collect();
-                let mut results = vec![shard(bounds[0].clone())];
+                let mut results = vec![shard(0, bounds[0].clone())];
                 for handle in handles {
                     results.push(handle.join().unwrap_or_else(|_| {
                         Err(ModelError::input("train_step", "a shard's thread panicked"))

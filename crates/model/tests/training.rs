@@ -86,6 +86,49 @@ fn training_is_reproducible_byte_for_byte() {
     assert_eq!(w_a, w_b);
 }
 
+/// With dropout on (the paper preset's 0.1), the masks come from the trainer's seed, the
+/// iteration and the shard (`sasra_model::dropout`), not from burn's device RNG (which is seeded
+/// from entropy): the same seed gives the same bytes, another seed other masks, and a trainer
+/// whose iteration count is restored draws the masks of the step it stands at.
+#[test]
+fn dropout_masks_are_seeded_and_follow_the_iteration() {
+    let mut cfg = tiny(ModelKind::Sasra);
+    cfg.dropout = 0.3;
+    let eps = batch(&cfg);
+    let run = |dropout_seed: u64, steps: usize| {
+        let tcfg = sasra_model::TrainerConfig {
+            lr: 1e-3,
+            dropout_seed,
+            ..Default::default()
+        };
+        let mut t = Trainer::new(&cfg, tcfg, &backend::train_device(), 7).unwrap();
+        let losses: Vec<f32> = (0..steps)
+            .map(|_| t.train_step_in(&eps, 2).unwrap())
+            .collect();
+        (losses, t)
+    };
+    let (loss_a, a) = run(5, 2);
+    let (loss_b, b) = run(5, 2);
+    assert_eq!(loss_a, loss_b);
+    assert_eq!(weights(&a), weights(&b));
+    let (loss_c, _) = run(6, 2);
+    assert_ne!(loss_a, loss_c, "another seed, other masks");
+    // Dropout acts: the loss at step 0 differs from the same model's without it.
+    let mut plain = cfg.clone();
+    plain.dropout = 0.0;
+    let mut t = Trainer::new(&plain, Default::default(), &backend::train_device(), 7).unwrap();
+    assert_ne!(t.train_step_in(&eps, 2).unwrap(), loss_a[0]);
+    // The second step of a trainer set to iteration 1 draws the masks of iteration 1, not 0.
+    let (_, mut one) = run(5, 1);
+    let (_, mut other) = run(5, 1);
+    other.set_iteration(0);
+    one.set_iteration(1);
+    let x = one.train_step_in(&eps, 2).unwrap();
+    let y = other.train_step_in(&eps, 2).unwrap();
+    assert_eq!(x, loss_a[1]);
+    assert_ne!(x, y);
+}
+
 #[test]
 fn a_plain_model_is_put_into_training_and_a_plain_device_refused() {
     let cfg = tiny(ModelKind::Sasra);

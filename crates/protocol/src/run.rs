@@ -896,6 +896,7 @@ impl Run {
             lr: self.cfg.protocol.min_lr,
             grad_clip_norm: self.cfg.protocol.grad_clip_norm,
             shards: self.cfg.shards,
+            dropout_seed: self.cfg.seed,
             ..TrainerConfig::default()
         };
         let Some(last) = checkpoint else {
