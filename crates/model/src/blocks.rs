@@ -25,6 +25,7 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 use crate::data::InstructionBatch;
 use crate::dropout::{dropout, feed_forward};
 use crate::fused::{attention_inference, softmax_last};
+use crate::norm::add_norm;
 use crate::ModelConfig;
 
 /// Layer-norm epsilon of every block (torch's default).
@@ -77,9 +78,9 @@ pub fn self_attend(
     for layer in &encoder.layers {
         debug_assert!(!layer.norm_first, "our transformers are post-norm");
         let attended = attend(&layer.mha, x.clone(), x.clone(), pad.clone(), None);
-        x = layer.norm_1.forward(x + dropout(&layer.dropout, attended));
+        x = add_norm(&layer.norm_1, x, dropout(&layer.dropout, attended));
         let ff = dropout(&layer.dropout, feed_forward(&layer.pwff, x.clone()));
-        x = layer.norm_2.forward(x + ff);
+        x = add_norm(&layer.norm_2, x, ff);
     }
     x
 }
@@ -182,9 +183,9 @@ impl CrossAttentionLayer {
             Some(memory_pad),
         );
         let attended = dropout(&self.dropout, attended);
-        let y = self.norm_1.forward(x + attended);
+        let y = add_norm(&self.norm_1, x, attended);
         let ff = dropout(&self.dropout, feed_forward(&self.pwff, y.clone()));
-        self.norm_2.forward(y + ff)
+        add_norm(&self.norm_2, y, ff)
     }
 }
 

@@ -179,8 +179,13 @@ fn softmax_backward(y: &FlexTensor, dy: &FlexTensor) -> FlexTensor {
 }
 
 /// `sum(a * b)` with eight partial sums.
-fn dot(a: &[f32], b: &[f32]) -> f32 {
+pub(crate) fn dot(a: &[f32], b: &[f32]) -> f32 {
     sum_of(a, b, |x, y| x * y)
+}
+
+/// `sum(a * a)` with eight partial sums.
+pub(crate) fn sum_of_squares(a: &[f32]) -> f32 {
+    sum_of(a, a, |x, _| x * x)
 }
 
 /// `sum_i f(a_i, b_i)` over equal-length slices, with eight partial sums (so that it

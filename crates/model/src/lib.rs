@@ -28,6 +28,7 @@ pub mod fused;
 pub mod glove;
 pub mod loss;
 pub mod model;
+pub mod norm;
 pub mod pretrain;
 pub mod resnet;
 pub mod sasra;

@@ -16,6 +16,7 @@ use crate::blocks::{
 };
 use crate::config::{Ablation, MapPosition, DEPTH_GRID, PREV_ACTION_VOCAB};
 use crate::dropout::{dropout, feed_forward};
+use crate::norm::add_norm;
 use crate::ModelConfig;
 
 /// Map tokens with the Gaussian positional encoding through self-attention (the first half of
@@ -317,7 +318,7 @@ impl HybridActionDecoder {
                 None,
                 Some(causal.clone()),
             );
-            x = layer.norm_1.forward(x + dropout(&layer.dropout, attended));
+            x = add_norm(&layer.norm_1, x, dropout(&layer.dropout, attended));
             let attended = attend(
                 &layer.cross_attn,
                 x.clone(),
@@ -325,9 +326,9 @@ impl HybridActionDecoder {
                 Some(v_pad.clone()),
                 None,
             );
-            x = layer.norm_2.forward(x + dropout(&layer.dropout, attended));
+            x = add_norm(&layer.norm_2, x, dropout(&layer.dropout, attended));
             let ff = dropout(&layer.dropout, feed_forward(&layer.pwff, x.clone()));
-            x = layer.norm_3.forward(x + ff);
+            x = add_norm(&layer.norm_3, x, ff);
         }
         self.head(x)
     }
@@ -386,7 +387,7 @@ impl HybridActionDecoder {
                 cache.self_keys.push(keys);
                 cache.self_values.push(values);
             }
-            x = layer.norm_1.forward(x + attended);
+            x = add_norm(&layer.norm_1, x, attended);
             let ca = &layer.cross_attn;
             let attended = attend_cached(
                 ca,
@@ -395,8 +396,8 @@ impl HybridActionDecoder {
                 cache.memory_values[l].clone(),
                 Some(v_pad.clone()),
             );
-            x = layer.norm_2.forward(x + attended);
-            x = layer.norm_3.forward(x.clone() + layer.pwff.forward(x));
+            x = add_norm(&layer.norm_2, x, attended);
+            x = add_norm(&layer.norm_3, x.clone(), feed_forward(&layer.pwff, x));
         }
         flatten_step(self.head(x))
     }
