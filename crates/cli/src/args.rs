@@ -620,8 +620,10 @@ pub enum BenchTarget {
     /// The semantic map's cost per 256 x 256 frame: depth and semantics into the map, then the
     /// egocentric crop.
     Map,
-    /// One training iteration (batch 8, episodes of 20 steps) and one batch-1 inference step
-    /// of a model at --preset; needs no scene.
+    /// One training iteration (batch 8, episodes of 20 steps: encoding the frames, then the
+    /// training step, also reported alone as train_step_s, which is what an iteration costs the
+    /// protocol on its stored features) and one batch-1 inference step of a model at --preset;
+    /// needs no scene.
     Train,
     /// The frozen backbones' forward over 160 frames and one pretraining step (batch 32) at
     /// --preset; needs no scene. Same JSON keys as `tools/sasra_torch.py --bench-encoders`.

@@ -233,9 +233,14 @@ fn bench_map_train_and_encoders_print_one_json_line() {
     assert!(v["integrate_ms_per_frame"].as_f64().unwrap() > 0.0, "{v}");
     let line = sasra(&["bench", "train", "--preset", "tiny"]);
     let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
-    for key in ["iteration_s", "step_ms", "params"] {
+    for key in ["iteration_s", "train_step_s", "step_ms", "params"] {
         assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
     }
+    // The training step is a part of the iteration (which encodes the frames first).
+    assert!(
+        v["train_step_s"].as_f64() <= v["iteration_s"].as_f64(),
+        "{v}"
+    );
     // The keys tools/sasra_torch.py --bench-encoders prints too.
     let line = sasra(&["bench", "encoders", "--preset", "tiny"]);
     let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();

@@ -24,6 +24,10 @@ pub struct BenchReport {
     /// Median seconds of one training iteration (8 episodes x `steps` steps: backbones without
     /// gradients + forward + loss + backward + Adam step), after a warm-up.
     pub iteration_s: f64,
+    /// Median seconds of the same iterations' training step alone (forward + loss + backward +
+    /// Adam on features already encoded): what an iteration costs the protocol, which encodes
+    /// every frame once, when it collects, and trains on the stored features.
+    pub train_step_s: f64,
     /// Median milliseconds of one batch-1 inference step (backbones + model step).
     pub step_ms: f64,
     /// Trainable parameters of the model.
@@ -140,7 +144,7 @@ pub fn bench_train_kind(
             (ins, prev, expert)
         })
         .collect();
-    let iteration = |trainer: &mut Trainer| -> Result<f64, ModelError> {
+    let iteration = |trainer: &mut Trainer| -> Result<(f64, f64), ModelError> {
         let start = Instant::now();
         let mut episodes = Vec::with_capacity(BENCH_EPISODES);
         for (e, (ins, prev, expert)) in episodes_input.iter().enumerate() {
@@ -156,10 +160,16 @@ pub fn bench_train_kind(
                 progress: Vec::new(),
             });
         }
+        let step = Instant::now();
         trainer.train_step(&episodes)?;
-        Ok(start.elapsed().as_secs_f64())
+        Ok((start.elapsed().as_secs_f64(), step.elapsed().as_secs_f64()))
     };
-    let iteration_s = median_after_warm_up(3, || iteration(&mut trainer))?;
+    iteration(&mut trainer)?;
+    let times = (0..3)
+        .map(|_| iteration(&mut trainer))
+        .collect::<Result<Vec<_>, _>>()?;
+    let iteration_s = median(times.iter().map(|t| t.0).collect());
+    let train_step_s = median(times.iter().map(|t| t.1).collect());
     let model = trainer.inference_model();
     let mut state = model.begin(&[&episodes_input[0].0])?;
     let mut step_times = Vec::new();
@@ -175,6 +185,7 @@ pub fn bench_train_kind(
         kind: kind.name().into(),
         preset: preset.name().into(),
         iteration_s,
+        train_step_s,
         step_ms: median(step_times),
         params: model.num_trainable_params(),
         episodes: BENCH_EPISODES,
