@@ -73,8 +73,8 @@ pub enum Command {
          episodes and 2 epochs, 100 evaluation episodes per split: about 2 hours at one seed
   paper  the paper's protocol at its sizes (hidden 512, all 10,819 training episodes, up to 20
          epochs, 3 DAgger rounds of 4 epochs, the whole validation splits), 3 seeds: not
-         run; projected from the measured step at about 200 days per seed on 2 cores (one SASRA
-         epoch: about 26 hours)
+         run; about four months per seed of training on 2 cores (measured whole epochs: Seq2Seq
+         10 minutes, CMA about half an hour; SASRA's, from a slice of it, about 17 hours)
 
 What it writes in --out:
   bench/                       the benchmark (sasra data gen), unless one of the scale is there

@@ -164,10 +164,10 @@ impl Scale {
                     batch_size: 32,
                     lr: 1e-3,
                 },
-                wall_time: "not run; projected at about 200 days per seed on 2 cores (from the \
-                            measured training step at 55 steps per episode: one SASRA epoch over \
-                            the 10,819 training episodes takes about 26 hours, and the protocol \
-                            runs up to 56 epoch-equivalents for each model)",
+                wall_time: "not run; about four months per seed of training on 2 cores (whole \
+                            epochs over the 10,819 training episodes measured for Seq2Seq, 10 \
+                            minutes, and CMA; SASRA's about 17 hours from a slice of it; the \
+                            protocol runs up to 56 epoch-equivalents for each model)",
             },
         }
     }
