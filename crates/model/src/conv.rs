@@ -538,19 +538,7 @@ mod tests {
     use burn::nn::conv::Conv2dConfig;
     use burn::tensor::Distribution;
 
-    fn values<const D: usize>(x: Tensor<D>) -> Vec<f32> {
-        crate::tensor_to_vec(x).expect("f32")
-    }
-
-    fn assert_close(what: &str, a: &[f32], b: &[f32], tol: f32) {
-        assert_eq!(a.len(), b.len(), "{what}");
-        for (i, (x, y)) in a.iter().zip(b).enumerate() {
-            assert!(
-                (x - y).abs() <= tol * (1.0 + y.abs()),
-                "{what}[{i}]: {x} vs {y}"
-            );
-        }
-    }
+    use crate::testing::{assert_close, values};
 
     /// The fused operation against burn's convolution and ReLU, forward and every gradient,
     /// at shapes with odd sides, padding on some edges only and several chunks of samples.

@@ -32,6 +32,8 @@ pub mod norm;
 pub mod pretrain;
 pub mod resnet;
 pub mod sasra;
+#[cfg(test)]
+mod testing;
 pub mod train;
 
 use std::sync::Mutex;

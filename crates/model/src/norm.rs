@@ -59,8 +59,8 @@ fn new_tensor(data: Vec<f32>, like: &FlexTensor) -> FlexTensor {
     )
 }
 
-/// The forward pass: the output, and (when `keep`) the normalised rows and each row's
-/// reciprocal standard deviation for the backward pass.
+/// The forward pass: the output, and (when `keep`; empty otherwise) the normalised rows and
+/// each row's reciprocal standard deviation for the backward pass.
 fn forward(
     x: &FlexTensor,
     r: &FlexTensor,
@@ -68,7 +68,7 @@ fn forward(
     beta: &FlexTensor,
     epsilon: f64,
     keep: bool,
-) -> (FlexTensor, Option<(FlexTensor, Vec<f32>)>) {
+) -> (FlexTensor, FlexTensor, Vec<f32>) {
     let (x, r) = (contiguous_f32(x), contiguous_f32(r));
     let (gamma, beta) = (contiguous_f32(gamma), contiguous_f32(beta));
     let (xs, rs) = (x.storage::<f32>(), r.storage::<f32>());
@@ -128,9 +128,15 @@ fn forward(
             }
         });
     }
-    let out = new_tensor(y, &x);
-    let state = keep.then(|| (new_tensor(xhat, &x), rstd));
-    (out, state)
+    let xhat = match keep {
+        true => new_tensor(xhat, &x),
+        false => FlexTensor::new(
+            Bytes::from_elems(xhat),
+            Layout::contiguous(burn::tensor::Shape::new([0])),
+            DType::F32,
+        ),
+    };
+    (new_tensor(y, &x), xhat, rstd)
 }
 
 impl NormBackend for Flex {
@@ -242,30 +248,20 @@ impl<C: CheckpointStrategy> NormBackend for Autodiff<Flex, C> {
             .prepare::<C>([x.node(), r.node(), gamma.node(), beta.node()])
             .compute_bound()
             .stateful();
+        let tracked = matches!(prep, OpsKind::Tracked(_));
+        let (y, xhat, rstd) = forward(
+            x.primitive(),
+            r.primitive(),
+            gamma.primitive(),
+            beta.primitive(),
+            epsilon,
+            tracked,
+        );
         match prep {
             OpsKind::Tracked(prep) => {
-                let (y, state) = forward(
-                    x.primitive(),
-                    r.primitive(),
-                    gamma.primitive(),
-                    beta.primitive(),
-                    epsilon,
-                    true,
-                );
-                let (xhat, rstd) = state.expect("kept for the backward pass");
                 prep.finish((xhat, rstd, contiguous_f32(gamma.primitive())), y)
             }
-            OpsKind::UnTracked(prep) => {
-                let (y, _) = forward(
-                    x.primitive(),
-                    r.primitive(),
-                    gamma.primitive(),
-                    beta.primitive(),
-                    epsilon,
-                    false,
-                );
-                prep.finish(y)
-            }
+            OpsKind::UnTracked(prep) => prep.finish(y),
         }
     }
 }
@@ -299,19 +295,7 @@ mod tests {
     use burn::module::Module;
     use burn::tensor::{Distribution, TensorData};
 
-    fn values<const D: usize>(x: Tensor<D>) -> Vec<f32> {
-        crate::tensor_to_vec(x).expect("f32")
-    }
-
-    fn assert_close(what: &str, a: &[f32], b: &[f32], tol: f32) {
-        assert_eq!(a.len(), b.len(), "{what}");
-        for (i, (x, y)) in a.iter().zip(b).enumerate() {
-            assert!(
-                (x - y).abs() <= tol * (1.0 + y.abs()),
-                "{what}[{i}]: {x} vs {y}"
-            );
-        }
-    }
+    use crate::testing::{assert_close, values};
 
     /// The fused operation against burn's add and layer norm, forward and every gradient, with
     /// rows that fill several tasks and a part-filled last one.
