@@ -219,7 +219,8 @@ pub enum ScaleArg {
      --dagger-beta^n and otherwise one sampled from the current policy (labels: always the
      expert's), adds them to the store, and trains --dagger-epochs epochs over all of it.
 Re-running the same command on the same --out resumes it (a killed run loses only the unit of
-work in flight and ends with the same bytes); a different option is refused, naming it.
+work in flight, at most --save-every minutes of an epoch, and ends with the same bytes); a
+different option is refused, naming it.
 
 Run directory: run.json (the resolved configuration), state.json, results.json (per-epoch
 loss and validation, best epoch), log.jsonl (every iteration), store.redb,
