@@ -24,11 +24,11 @@ use burn::backend::tensor::FloatTensor;
 use burn::backend::{backend_extension, Autodiff, Backend, Dispatch, Flex};
 use burn::nn::conv::Conv2d;
 use burn::nn::PaddingConfig2d;
-use burn::tensor::{activation, Bytes, DType, Shape, Tensor};
-use burn_flex::{FlexTensor, Layout};
+use burn::tensor::{activation, DType, Tensor};
+use burn_flex::FlexTensor;
 use rayon::prelude::*;
 
-use crate::fused::{matmul_into, on_flex, sum};
+use crate::fused::{contiguous_f32, dims, f32_tensor, matmul_into, on_flex, sum};
 
 /// Samples whose gradients one rayon task sums before the chunks are summed in order.
 pub const SAMPLES_PER_TASK: usize = 4;
@@ -279,18 +279,6 @@ fn zero_short(dst: &mut [f32]) {
     }
 }
 
-fn f32_tensor(data: Vec<f32>, shape: Vec<usize>) -> FlexTensor {
-    FlexTensor::new(
-        Bytes::from_elems(data),
-        Layout::contiguous(Shape::from(shape)),
-        DType::F32,
-    )
-}
-
-fn dims(t: &FlexTensor) -> Vec<usize> {
-    t.layout().shape().iter().copied().collect()
-}
-
 /// The forward pass on contiguous f32 data.
 fn forward(g: &Geometry, x: &[f32], w: &[f32], b: &[f32]) -> Vec<f32> {
     let (patch, pixels) = (g.patch(), g.pixels());
@@ -400,13 +388,6 @@ fn backward(
         db.iter_mut().zip(pb).for_each(|(a, b)| *a += b);
     }
     (need_dx.then_some(dx), dw, db)
-}
-
-/// `t` contiguous (a clone where it already is), as the kernels read it; only f32 reaches
-/// them ([`conv2d_relu`] takes burn's path for any other type).
-fn contiguous_f32(t: &FlexTensor) -> FlexTensor {
-    assert_eq!(t.dtype(), DType::F32, "conv2d_relu: f32 tensors only");
-    t.to_contiguous()
 }
 
 /// The forward pass on contiguous f32 tensors (see [`contiguous_f32`]), and its geometry.

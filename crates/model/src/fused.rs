@@ -208,6 +208,27 @@ fn sum_of(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> f32) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
+/// `t` contiguous (a clone where it already is), as the fused kernels read it; only f32
+/// reaches them (their callers take burn's path for any other type).
+pub(crate) fn contiguous_f32(t: &FlexTensor) -> FlexTensor {
+    assert_eq!(t.dtype(), DType::F32, "fused kernels: f32 tensors only");
+    t.to_contiguous()
+}
+
+/// A contiguous f32 tensor of `shape` holding `data`.
+pub(crate) fn f32_tensor(data: Vec<f32>, shape: Vec<usize>) -> FlexTensor {
+    FlexTensor::new(
+        Bytes::from_elems(data),
+        Layout::contiguous(burn::tensor::Shape::from(shape)),
+        DType::F32,
+    )
+}
+
+/// `t`'s shape.
+pub(crate) fn dims(t: &FlexTensor) -> Vec<usize> {
+    t.layout().shape().iter().copied().collect()
+}
+
 /// Whether `x` lives on Flex (with or without autodiff), where the fused kernels run.
 pub(crate) fn on_flex<const D: usize>(x: &Tensor<D>) -> bool {
     matches!(

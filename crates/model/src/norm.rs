@@ -23,12 +23,12 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{backend_extension, Autodiff, Backend, Dispatch, Flex};
 use burn::nn::LayerNorm;
-use burn::tensor::{Bytes, DType, Tensor};
-use burn_flex::{FlexTensor, Layout};
+use burn::tensor::{DType, Tensor};
+use burn_flex::FlexTensor;
 use rayon::prelude::*;
 
 use crate::blocks::LAYER_NORM_EPS;
-use crate::fused::{on_flex, sum};
+use crate::fused::{contiguous_f32, dims, f32_tensor, on_flex, sum};
 
 /// Rows one rayon task normalises (and whose parameter gradients it sums).
 pub const ROWS_PER_TASK: usize = 64;
@@ -47,16 +47,8 @@ pub trait NormBackend: Backend {
     ) -> FloatTensor<Self>;
 }
 
-fn contiguous_f32(t: &FlexTensor) -> FlexTensor {
-    t.to_contiguous()
-}
-
 fn new_tensor(data: Vec<f32>, like: &FlexTensor) -> FlexTensor {
-    FlexTensor::new(
-        Bytes::from_elems(data),
-        Layout::contiguous(like.layout().shape().clone()),
-        DType::F32,
-    )
+    f32_tensor(data, dims(like))
 }
 
 /// The forward pass: the output, and (when `keep`; empty otherwise) the normalised rows and
@@ -130,11 +122,7 @@ fn forward(
     }
     let xhat = match keep {
         true => new_tensor(xhat, &x),
-        false => FlexTensor::new(
-            Bytes::from_elems(xhat),
-            Layout::contiguous(burn::tensor::Shape::new([0])),
-            DType::F32,
-        ),
+        false => f32_tensor(xhat, vec![0]),
     };
     (new_tensor(y, &x), xhat, rstd)
 }
