@@ -282,7 +282,8 @@ pub struct TrainArgs {
     /// store.redb) instead of collecting them: allowed when both runs see the same
     /// observations (benchmark, --train-episodes, --seed, encoders, cameras, map; Seq2Seq and
     /// CMA share one, as do the models with a map), refused naming the first that differs.
-    /// The source must not be in use by a running process.
+    /// The source must not be in use by a running process. Not for --regime dagger, whose
+    /// store holds its DAgger rounds alone.
     #[arg(long, requires = "bench")]
     pub store_from: Option<PathBuf>,
     /// The protocol: a benchmark directory with train/, val_seen/ and scenes/.

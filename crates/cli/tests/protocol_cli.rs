@@ -417,6 +417,20 @@ fn a_run_takes_the_trajectories_of_another_that_sees_the_same_observations() {
         err.contains("nowhere") && err.contains("no such file"),
         "{err}"
     );
+    // A DAgger run from a checkpoint has no teacher-forcing round to take: refused, not ignored.
+    let mut dagger = model(
+        "seq2seq",
+        "dg",
+        &["--from", &d("s2s/best/checkpoint.safetensors")],
+    );
+    let at = dagger.iter().position(|a| a == "--regime").unwrap();
+    dagger[at + 1] = "dagger".into();
+    dagger.extend(["--store-from".to_owned(), d("s2s")]);
+    let err = sasra_fails(&refs(&dagger));
+    assert!(
+        err.contains("store_from") && err.contains("DAgger rounds alone"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

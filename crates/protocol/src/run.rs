@@ -352,6 +352,13 @@ impl Run {
                 problem: "a starting checkpoint needs --regime dagger".into(),
             });
         }
+        if opts.protocol.regime == Regime::Dagger && opts.store_from.is_some() {
+            return Err(ProtocolError::Options {
+                field: "store_from",
+                problem: "a --regime dagger run collects no teacher-forcing trajectories to take: its store holds its DAgger rounds alone (--regime tf-dagger trains them over the teacher-forcing data as well)"
+                    .into(),
+            });
+        }
         let bench = &opts.bench_dir;
         let split = |name: &str| bench.join(name).join(format!("{name}.json.gz"));
         let (train_file, val_file) = (split("train"), split("val_seen"));
@@ -523,13 +530,6 @@ impl Run {
     ) -> Result<(), ProtocolError> {
         if self.state.collected > 0 {
             return Ok(());
-        }
-        if self.opts.start_checkpoint.is_some() {
-            return Err(ProtocolError::Options {
-                field: "store_from",
-                problem: "a --regime dagger run collects no teacher-forcing trajectories to take"
-                    .into(),
-            });
         }
         let file = if src.is_dir() {
             src.join(STORE_FILE)
