@@ -120,9 +120,10 @@ fn forward(
             }
         });
     }
-    let xhat = match keep {
-        true => new_tensor(xhat, &x),
-        false => f32_tensor(xhat, vec![0]),
+    let xhat = if keep {
+        new_tensor(xhat, &x)
+    } else {
+        f32_tensor(xhat, vec![0])
     };
     (new_tensor(y, &x), xhat, rstd)
 }
