@@ -630,8 +630,9 @@ def instruction_lengths(tokens):
 
 
 class Seq2Seq(nn.Module):
-    """VLN-CE's Seq2SeqNet (vlnce_baselines/models/seq2seq_policy.py, `SEQ2SEQ.use_prev_action`
-    on), with VLN-CE's sizes scaled by H: the InstructionEncoder (models/encoders/
+    """VLN-CE's Seq2SeqNet (vlnce_baselines/models/seq2seq_policy.py; `SEQ2SEQ.use_prev_action`
+    from the config's `use_prev_action`, which our config.json omits when true, as the parity
+    fixture's does; VLN-CE's default and our presets' is false), with VLN-CE's sizes scaled by H: the InstructionEncoder (models/encoders/
     instruction_encoder.py: an LSTM over packed sequences, final state, H/4), the depth encoder's
     `visual_fc` (flatten -> linear H/4 -> ReLU, encoders/resnet_encoders.py
     VlnResnetDepthEncoder), the RGB encoder's `fc` on the globally pooled features (linear H/2
@@ -646,7 +647,11 @@ class Seq2Seq(nn.Module):
         self.instruction_lstm = nn.LSTM(cfg["word_embed_dim"], h // 4, batch_first=True)
         self.depth_linear = nn.Linear(cfg["depth_channels"] * CELLS, h // 4)
         self.rgb_linear = nn.Linear(cfg["rgb_channels"], h // 2)
-        self.prev_action = nn.Embedding(PREV_ACTION_VOCAB, p)
+        self.use_prev_action = cfg.get("use_prev_action", True)
+        if self.use_prev_action:
+            self.prev_action = nn.Embedding(PREV_ACTION_VOCAB, p)
+        else:
+            p = 0
         self.gru = nn.GRU(h // 4 + h // 4 + h // 2 + p, h, batch_first=True)
         self.head = nn.Linear(h, cfg["num_actions"])
 
@@ -660,7 +665,8 @@ class Seq2Seq(nn.Module):
         """One step of N agents -> (logits [N, 4], hidden [1, N, H])."""
         d = F.relu(self.depth_linear(depth.flatten(1)))
         r = F.relu(self.rgb_linear(rgb.flatten(2).mean(2)))
-        x = torch.cat([ins, d, r, self.prev_action(prev)], 1)
+        parts = [ins, d, r] + ([self.prev_action(prev)] if self.use_prev_action else [])
+        x = torch.cat(parts, 1)
         out, hidden = self.gru(x[:, None], hidden)
         return self.head(out[:, 0]), hidden
 
@@ -849,7 +855,8 @@ def baseline_burn_names(model):
         _lstm(out, f"{p}.instruction_lstm", model.instruction_lstm)
         _linear(out, f"{p}.depth_linear", model.depth_linear)
         _linear(out, f"{p}.rgb_linear", model.rgb_linear)
-        out[f"{p}.prev_action.weight"] = model.prev_action.weight
+        if model.use_prev_action:
+            out[f"{p}.prev_action.weight"] = model.prev_action.weight
         _gru(out, f"{p}.gru", model.gru)
         _linear(out, f"{p}.head", model.head)
         return out
@@ -1294,7 +1301,9 @@ def main():
     elif args.profile:
         profile(args.preset, args.threads)
     elif args.params:
-        cfg = {**preset(args.preset), "kind": args.model}
+        # As ModelConfig::preset: Seq2Seq without the previous action (VLN-CE's default).
+        cfg = {**preset(args.preset), "kind": args.model,
+               "use_prev_action": args.model != "seq2seq"}
         print(num_params({"sasra": Sasra, "seq2seq": Seq2Seq, "cma": Cma}[args.model](cfg)))
     else:
         steal = CpuSteal()

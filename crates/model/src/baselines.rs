@@ -26,7 +26,8 @@ pub fn pooled_map(map: &MapEncoder, maps: Tensor<3>) -> Tensor<2> {
 
 /// Seq2Seq (VLN-CE): instruction -> word embeddings -> LSTM(H/4) final state; depth features ->
 /// linear -> H/4, ReLU; RGB features, global average pool -> linear -> H/2, ReLU;
-/// [instruction, depth, rgb, embed(a_{t-1}) (, map)] -> GRU(H) -> linear -> 4 logits.
+/// [instruction, depth, rgb (, map) (, embed(a_{t-1}) when `use_prev_action`)] -> GRU(H) ->
+/// linear -> 4 logits.
 #[derive(Module, Debug)]
 pub struct Seq2SeqNet {
     /// Word embeddings `[vocab_size, word_embed_dim]`.
@@ -38,8 +39,9 @@ pub struct Seq2SeqNet {
     pub depth_linear: Linear,
     /// Pooled RGB `C_r -> H/2`.
     pub rgb_linear: Linear,
-    /// Previous-action embedding.
-    pub prev_action: Embedding,
+    /// Previous-action embedding, when the model reads it (`use_prev_action`; VLN-CE's
+    /// Seq2Seq does not by default).
+    pub prev_action: Option<Embedding>,
     /// The SM variant's map block.
     pub map: Option<MapEncoder>,
     /// The state GRU.
@@ -54,16 +56,21 @@ impl Seq2SeqNet {
     /// Builds the network (`with_map` for Seq2Seq-SM).
     pub fn new(cfg: &ModelConfig, with_map: bool, device: &Device) -> Self {
         let h = cfg.hidden;
-        let gru_in =
-            h / 4 + h / 4 + h / 2 + cfg.prev_action_embed_dim + if with_map { h } else { 0 };
+        let prev = if cfg.use_prev_action {
+            cfg.prev_action_embed_dim
+        } else {
+            0
+        };
+        let gru_in = h / 4 + h / 4 + h / 2 + prev + if with_map { h } else { 0 };
         Self {
             embedding: EmbeddingConfig::new(cfg.vocab_size, cfg.word_embed_dim).init(device),
             instruction_lstm: LstmConfig::new(cfg.word_embed_dim, h / 4, true).init(device),
             depth_linear: LinearConfig::new(cfg.depth_channels * DEPTH_GRID * DEPTH_GRID, h / 4)
                 .init(device),
             rgb_linear: LinearConfig::new(cfg.rgb_channels, h / 2).init(device),
-            prev_action: EmbeddingConfig::new(PREV_ACTION_VOCAB, cfg.prev_action_embed_dim)
-                .init(device),
+            prev_action: cfg.use_prev_action.then(|| {
+                EmbeddingConfig::new(PREV_ACTION_VOCAB, cfg.prev_action_embed_dim).init(device)
+            }),
             map: with_map.then(|| MapEncoder::new(cfg, 1, device)),
             gru: GruConfig::new(gru_in, h, true).init(device),
             head: LinearConfig::new(h, cfg.num_actions).init(device),
@@ -110,7 +117,11 @@ impl Seq2SeqNet {
         let [b, t, _] = visual.dims();
         let [_, hi] = instruction.dims();
         let ins = instruction.unsqueeze_dim::<3>(1).expand([b, t, hi]);
-        let x = Tensor::cat(vec![ins, visual, self.prev_action.forward(prev)], 2);
+        let mut parts = vec![ins, visual];
+        if let Some(embed) = &self.prev_action {
+            parts.push(embed.forward(prev));
+        }
+        let x = Tensor::cat(parts, 2);
         let h = self.gru.forward(x, h0);
         (self.head.forward(h.clone()), h)
     }

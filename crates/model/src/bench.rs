@@ -125,8 +125,11 @@ pub fn bench_train_kind(
     let cfg = ModelConfig::preset(kind, None, preset)?;
     let cpu = backend::cpu();
     let backbones = Backbones::new(&cfg, &cpu, 1)?;
+    // The PyTorch twin's Trainer (tools/sasra_torch.py): clipped at 1 per parameter, eps 1e-5.
     let tcfg = TrainerConfig {
         shards,
+        grad_clip_norm: Some(1.0),
+        adam_eps: 1e-5,
         ..TrainerConfig::default()
     };
     let mut trainer = Trainer::new(&cfg, tcfg, &backend::train_device(), 2)?;

@@ -201,6 +201,14 @@ pub enum BackboneKind {
     ResNet50,
 }
 
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
 /// The whole description of a model; `config.json` beside every checkpoint.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -262,6 +270,13 @@ pub struct ModelConfig {
     pub num_actions: usize,
     /// Size of the previous-action embedding (VLN-CE: 32).
     pub prev_action_embed_dim: usize,
+    /// Whether Seq2Seq (and Seq2Seq-SM) reads an embedding of the previous action
+    /// (VLN-CE's `MODEL.SEQ2SEQ.use_prev_action`, False by default, and so in our Seq2Seq
+    /// presets). CMA and SASRA always read it, as VLN-CE's CMA and the paper's decoder do.
+    /// Absent from `config.json` when true, so that files written before the option (whose
+    /// Seq2Seq read it) load as they were trained.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub use_prev_action: bool,
     /// Loss weight of an inflection step (VLN-CE: 3.2).
     pub inflection_weight: f32,
     /// Longest episode in steps (the decoder's positional encoding table; VLN-CE caps at 500).
@@ -322,6 +337,7 @@ impl ModelConfig {
             rgb_reduce_channels: 128,
             num_actions: 4,
             prev_action_embed_dim: 32,
+            use_prev_action: !matches!(kind, ModelKind::Seq2Seq | ModelKind::Seq2SeqSm),
             inflection_weight: 3.2,
             max_steps: 512,
             branch_chunk: 8,
@@ -449,6 +465,16 @@ impl ModelConfig {
                 "progress_monitor",
                 format!(
                     "VLN-CE's progress monitor is built for cma and cma-sm only, not {}",
+                    self.kind.name()
+                ),
+            ));
+        }
+        if !self.use_prev_action && !matches!(self.kind, ModelKind::Seq2Seq | ModelKind::Seq2SeqSm)
+        {
+            return Err(ModelError::config(
+                "use_prev_action",
+                format!(
+                    "only seq2seq and seq2seq-sm can go without the previous action (VLN-CE's CMA and the paper's decoder read it), not {}",
                     self.kind.name()
                 ),
             ));
@@ -630,6 +656,30 @@ mod tests {
         }
         let off = ModelConfig::preset(ModelKind::Cma, None, Preset::Tiny).unwrap();
         assert!(!serde_json::to_string(&off).unwrap().contains("progress"));
+    }
+
+    #[test]
+    fn seq2seq_goes_without_the_previous_action_as_vlnce_does_and_old_files_keep_it() {
+        for kind in ModelKind::ALL {
+            let cfg = ModelConfig::preset(kind, None, Preset::Tiny).unwrap();
+            let seq2seq = matches!(kind, ModelKind::Seq2Seq | ModelKind::Seq2SeqSm);
+            assert_eq!(cfg.use_prev_action, !seq2seq, "{kind:?}");
+            let json = serde_json::to_string(&cfg).unwrap();
+            assert_eq!(json.contains("use_prev_action"), seq2seq, "{json}");
+            let back: ModelConfig = serde_json::from_str(&json).unwrap();
+            assert_eq!(back, cfg);
+            let without = ModelConfig {
+                use_prev_action: false,
+                ..cfg
+            };
+            match without.validate() {
+                Ok(()) => assert!(seq2seq, "{kind:?} accepted use_prev_action = false"),
+                Err(e) => assert!(!seq2seq && e.to_string().contains("use_prev_action"), "{e}"),
+            }
+        }
+        // A Seq2Seq config.json written before the option was trained with the input.
+        let old: ModelConfig = serde_json::from_str(r#"{"kind": "seq2seq"}"#).unwrap();
+        assert!(old.use_prev_action);
     }
 
     #[test]

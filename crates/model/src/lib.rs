@@ -22,6 +22,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod conv;
 pub mod data;
+pub mod diagnostics;
 pub mod dropout;
 mod error;
 pub mod fused;

@@ -34,6 +34,9 @@ pub struct Model {
 pub struct RolloutState {
     agents: usize,
     t: usize,
+    /// The hybrid action decoder reads the sinusoidal encoding of step 0 at every step
+    /// ([`RolloutState::hold_step_encoding`]).
+    step_encoding_held: bool,
     inner: Rollout,
 }
 
@@ -68,6 +71,15 @@ impl RolloutState {
     /// Steps taken so far.
     pub fn steps(&self) -> usize {
         self.t
+    }
+
+    /// From now on SASRA's hybrid action decoder adds the sinusoidal encoding of step 0 to its
+    /// state at every step, instead of that of the step reached: the decoder loses the clock
+    /// the GRU baselines never had (its causal attention still sees how many states came
+    /// before). An evaluation-time control (does SASRA stop by counting steps?); training
+    /// never holds it. No effect on models without the decoder's transformer.
+    pub fn hold_step_encoding(&mut self) {
+        self.step_encoding_held = true;
     }
 
     /// Keeps only the agents at `rows` (indices among the current agents, strictly
@@ -303,6 +315,7 @@ impl Model {
         Ok(RolloutState {
             agents: instructions.len(),
             t: 0,
+            step_encoding_held: false,
             inner,
         })
     }
@@ -351,6 +364,8 @@ impl Model {
         let prev_ids: Vec<i64> = prev_actions.iter().map(|&a| a as i64).collect();
         let prev = Tensor::<2, Int>::from_data(TensorData::new(prev_ids, [n, 1]), &device);
         let t = state.t;
+        // The step whose encoding SASRA's decoder reads (0 throughout when held).
+        let clock = if state.step_encoding_held { 0 } else { t };
         let logits = match (&mut state.inner, &self.sasra, &self.seq2seq, &self.cma) {
             (
                 Rollout::Sasra {
@@ -373,7 +388,7 @@ impl Model {
                     )
                 });
                 net.decoder
-                    .step(ve.unsqueeze_dim::<3>(1), prev, hidden, t, cache, v_pad)
+                    .step(ve.unsqueeze_dim::<3>(1), prev, hidden, clock, cache, v_pad)
             }
             (
                 Rollout::Seq2Seq {

@@ -62,15 +62,21 @@ impl LrSchedule {
     }
 }
 
-/// Optimiser settings.
+/// Adam's epsilon in torch, and so in VLN-CE's `torch.optim.Adam(params, lr)`.
+pub const ADAM_EPS: f32 = 1e-8;
+
+/// Optimiser settings: VLN-CE's (`torch.optim.Adam`, no clipping) by default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainerConfig {
     /// Base learning rate (VLN-CE: 2.5e-4).
     pub lr: f64,
     /// Clip each parameter's gradient to this L2 norm (burn clips per parameter tensor);
-    /// `None` disables clipping.
+    /// `None` disables clipping, as VLN-CE does (its trainers call `optimizer.step()` on the
+    /// raw gradients).
     pub grad_clip_norm: Option<f32>,
+    /// Adam's epsilon (torch's and so VLN-CE's: 1e-8; burn's own default is 1e-5).
+    pub adam_eps: f32,
     /// The LR schedule.
     pub schedule: LrSchedule,
     /// Parts the batch of each step is cut into, each on its own thread (see
@@ -87,7 +93,8 @@ impl Default for TrainerConfig {
     fn default() -> Self {
         Self {
             lr: 2.5e-4,
-            grad_clip_norm: Some(1.0),
+            grad_clip_norm: None,
+            adam_eps: ADAM_EPS,
             schedule: LrSchedule::Constant,
             shards: SHARDS,
             dropout_seed: 0,
@@ -147,7 +154,7 @@ impl Trainer {
                 "training needs a model on an autodiff device (fork it to backend::train_device)",
             ));
         }
-        let mut adam = AdamConfig::new();
+        let mut adam = AdamConfig::new().with_epsilon(cfg.adam_eps);
         if let Some(norm) = cfg.grad_clip_norm {
             adam = adam.with_grad_clipping(Some(GradientClippingConfig::Norm(norm)));
         }

@@ -12,10 +12,22 @@ use sasra_model::{
 };
 
 fn logits_by_stepping(model: &Model, episodes: &[sasra_model::EpisodeData]) -> Vec<Vec<[f32; 4]>> {
+    logits_by_stepping_held(model, episodes, false)
+}
+
+/// [`logits_by_stepping`], with the step encoding held at t = 0 when `held`.
+fn logits_by_stepping_held(
+    model: &Model,
+    episodes: &[sasra_model::EpisodeData],
+    held: bool,
+) -> Vec<Vec<[f32; 4]>> {
     episodes
         .iter()
         .map(|e| {
             let mut state = model.begin(&[&e.instruction]).expect("begin");
+            if held {
+                state.hold_step_encoding();
+            }
             let per_map = model.config().map_tokens() * model.config().map_channels;
             (0..e.steps())
                 .map(|t| {
@@ -371,7 +383,8 @@ fn parameter_counts_are_the_twins() {
     // `python3 tools/sasra_torch.py --params --preset quick --model M`.
     for (kind, params) in [
         (ModelKind::Sasra, 1_187_668),
-        (ModelKind::Seq2Seq, 268_564),
+        // Seq2Seq without the previous action (VLN-CE's default); with it, 268,564.
+        (ModelKind::Seq2Seq, 256_116),
         // Our earlier CMA (before it was built as VLN-CE's CMANet) had 406,324.
         (ModelKind::Cma, 448_564),
     ] {
@@ -476,4 +489,33 @@ fn only_the_directional_map_encoding_tells_left_from_right() {
     };
     let (mirror, turn) = map_branch_symmetry(&directional);
     assert!(mirror > 1e-4 && turn > 1e-4, "{mirror} {turn}");
+}
+
+/// The timer control: with its step encoding held, SASRA's first step is unchanged (step 0's
+/// encoding either way) and its later ones differ; the same model's stepping without the hold
+/// still equals its training forward (checked above). Models without the decoder's
+/// transformer read no step encoding and do not change.
+#[test]
+fn holding_the_step_encoding_changes_sasra_after_its_first_step_only() {
+    for (kind, ablation, changes) in [
+        (ModelKind::Sasra, None, true),
+        (ModelKind::Sasra, Some(Ablation::NoHad), false),
+        (ModelKind::Cma, None, false),
+    ] {
+        let cfg = ModelConfig::preset(kind, ablation, Preset::Tiny).unwrap();
+        let model = cfg.init(&backend::cpu(), 4).unwrap();
+        let e = &three_episodes(&cfg)[..1];
+        let free = logits_by_stepping_held(&model, e, false).remove(0);
+        let held = logits_by_stepping_held(&model, e, true).remove(0);
+        assert_eq!(free[0], held[0], "{kind:?} {ablation:?}: step 0");
+        let later = max_abs_diff(free[1..].as_flattened(), held[1..].as_flattened());
+        if changes {
+            assert!(
+                later > 1e-4,
+                "{kind:?}: held clock changed nothing ({later})"
+            );
+        } else {
+            assert_eq!(later, 0.0, "{kind:?} {ablation:?} has no clock");
+        }
+    }
 }

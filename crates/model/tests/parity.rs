@@ -332,6 +332,8 @@ fn two_clipped_adam_steps_match() {
     let trainer_cfg = TrainerConfig {
         lr,
         grad_clip_norm: Some(1.0),
+        // The fixtures were written by the twin's Trainer: torch.optim.Adam(eps=1e-5).
+        adam_eps: 1e-5,
         schedule: LrSchedule::Constant,
         ..TrainerConfig::default()
     };
@@ -636,6 +638,8 @@ fn baseline_adam_steps_match(kind: &str) {
     let trainer_cfg = TrainerConfig {
         lr: f.cases["train_lr"].as_f64().expect("train_lr"),
         grad_clip_norm: Some(1.0),
+        // The fixtures were written by the twin's Trainer: torch.optim.Adam(eps=1e-5).
+        adam_eps: 1e-5,
         schedule: LrSchedule::Constant,
         ..TrainerConfig::default()
     };

@@ -38,6 +38,12 @@ fn trained(cfg: &ModelConfig, shards: usize, steps: usize) -> (Vec<f32>, Vec<f32
         cfg,
         sasra_model::TrainerConfig {
             lr: 1e-3,
+            // Adam moves a weight by about lr * g / (|g| + eps): with torch's eps (1e-8, the
+            // default), a gradient at the level of float rounding still moves its weight by a
+            // good part of lr, so the same gradients summed in another shard order end in
+            // weights further apart than their rounding. Burn's 1e-5 damps those: the weights
+            // below compare the shard sums, not Adam's amplification of their rounding.
+            adam_eps: 1e-5,
             ..Default::default()
         },
         &backend::train_device(),
