@@ -68,8 +68,10 @@ pub struct ProtocolConfig {
     /// Epochs per whole LR cycle (low, high, low); the paper varies it "over a range of
     /// epochs" without a number.
     pub lr_cycle_epochs: f64,
-    /// Per-parameter gradient clipping (L2 norm); `None` disables it.
+    /// Per-parameter gradient clipping (L2 norm); `None` disables it (VLN-CE does not clip).
     pub grad_clip_norm: Option<f32>,
+    /// Adam's epsilon (VLN-CE's, torch's default: 1e-8).
+    pub adam_eps: f32,
     /// DAgger rounds N (paper: 3).
     pub dagger_rounds: usize,
     /// Round n executes the expert's action with probability `dagger_beta^n` (paper: 0.75).
@@ -97,7 +99,8 @@ impl Default for ProtocolConfig {
             min_lr: 2e-6,
             max_lr: 1e-4,
             lr_cycle_epochs: 4.0,
-            grad_clip_norm: Some(1.0),
+            grad_clip_norm: None,
+            adam_eps: sasra_model::train::ADAM_EPS,
             dagger_rounds: 3,
             dagger_beta: 0.75,
             dagger_epochs: 4,
@@ -138,6 +141,15 @@ impl ProtocolConfig {
         }
         if !(self.lr_cycle_epochs.is_finite() && self.lr_cycle_epochs > 0.0) {
             return bad("lr_cycle_epochs", "must be positive");
+        }
+        if !(self.adam_eps.is_finite() && self.adam_eps > 0.0) {
+            return bad("adam_eps", "must be a positive number");
+        }
+        if self
+            .grad_clip_norm
+            .is_some_and(|n| !(n.is_finite() && n > 0.0))
+        {
+            return bad("grad_clip_norm", "must be a positive number (or none)");
         }
         if !(self.dagger_beta > 0.0 && self.dagger_beta < 1.0) {
             return bad("dagger_beta", "must be in (0, 1)");

@@ -14,6 +14,7 @@
 
 mod collect;
 pub mod config;
+mod early_stop;
 mod error;
 pub mod record;
 mod run;

@@ -13,6 +13,8 @@
 //! <run>/log.jsonl                every iteration, collection and validation, with timings
 //! <run>/events/                  TensorBoard event files (loss, LR, validation, throughput)
 //! <run>/store.redb               the feature store
+//! <run>/val_store.redb           the expert's trajectories of the validation episodes, read
+//!                                by the teacher-forced diagnostics (p(STOP), accuracy)
 //! <run>/backbones.safetensors    the frozen backbones
 //! <run>/val_seen/                the validation subset's episodes (when --val-episodes is set)
 //! <run>/checkpoints/epoch_NNN/   checkpoint.safetensors, config.json, backbones.safetensors,
@@ -28,6 +30,7 @@ use sasra_env::{EnvConfig, EpisodeSpec, World};
 use sasra_eval::{episode_spec, evaluate_batched, load_worlds, EvalOptions};
 use sasra_map::MapConfig;
 use sasra_metrics::{Aggregate, MetricsConfig};
+use sasra_model::diagnostics::{teacher_forced, Diagnostics};
 use sasra_model::{
     backend, file_digest, load_checkpoint, load_checkpoint_on, load_word_embeddings,
     save_checkpoint, Backbones, Model, ModelConfig, Trainer, TrainerConfig,
@@ -42,6 +45,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crate::config::{check_same, BenchIdentity, ProtocolConfig, Regime, RunConfig};
+use crate::early_stop::after_validation;
 use crate::error::io;
 use crate::record::Trajectory;
 use crate::store::FeatureStore;
@@ -57,6 +61,10 @@ pub const RESULTS_FILE: &str = "results.json";
 pub const LOG_FILE: &str = "log.jsonl";
 /// The feature store.
 pub const STORE_FILE: &str = "store.redb";
+/// The expert's trajectories of the validation episodes, for the diagnostics.
+pub const VAL_STORE_FILE: &str = "val_store.redb";
+/// Training trajectories the diagnostics read each epoch (a fixed seeded sample).
+const DIAGNOSTIC_EPISODES: usize = 100;
 /// Epoch checkpoints.
 pub const CHECKPOINTS_DIR: &str = "checkpoints";
 const BACKBONES: &str = "backbones.safetensors";
@@ -111,6 +119,8 @@ pub enum Stage {
     Train { epoch: usize, round: u32 },
     /// Validating an epoch on val_seen, in episodes.
     Validate { epoch: usize },
+    /// The expert walking the validation episodes once, for the diagnostics, in episodes.
+    CollectVal,
 }
 
 /// Where a run is.
@@ -135,6 +145,19 @@ pub struct EpochResult {
     pub last_lr: f64,
     /// val_seen metrics (VLN-CE's stats) of the epoch's weights; `None` until validated.
     pub val: Option<Aggregate>,
+    /// What teacher forcing taught the epoch's weights, measured on expert trajectories
+    /// (written with the validation; absent in runs from before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diagnostics: Option<EpochDiagnostics>,
+}
+
+/// The teacher-forced diagnostics of an epoch's weights ([`sasra_model::diagnostics`]): on a
+/// fixed seeded sample of the store's training trajectories, and on the expert's trajectories
+/// of the validation episodes (`val_store.redb`, collected once).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochDiagnostics {
+    pub train: Diagnostics,
+    pub val_seen: Diagnostics,
 }
 
 /// The commit point of a run (`state.json`).
@@ -295,6 +318,7 @@ fn store_view(
     let env: EnvConfig = field(identity, "env", path)?;
     let mut view = identity.clone();
     if let Some(obj) = view.as_object_mut() {
+        // Round 0 is the expert's alone: it depends on no starting checkpoint.
         for k in [
             "model",
             "map",
@@ -302,6 +326,7 @@ fn store_view(
             "train_episodes",
             "dagger_episodes",
             "dagger_beta",
+            "start_checkpoint",
         ] {
             obj.remove(k);
         }
@@ -311,6 +336,18 @@ fn store_view(
         );
     }
     Ok(view)
+}
+
+/// How a collection walks its episodes: the expert alone (`policy` none, beta 1) or DAgger's
+/// mix, and what its progress reports say.
+struct Walk<'a> {
+    worlds: &'a BTreeMap<String, Arc<World>>,
+    policy: Option<&'a Model>,
+    round: u32,
+    beta: f64,
+    stage: Stage,
+    /// The episodes of the whole collection, those already stored included.
+    total: usize,
 }
 
 fn checkpoint_name(epoch: usize) -> String {
@@ -350,13 +387,6 @@ impl Run {
             return Err(ProtocolError::Options {
                 field: "from",
                 problem: "a starting checkpoint needs --regime dagger".into(),
-            });
-        }
-        if opts.protocol.regime == Regime::Dagger && opts.store_from.is_some() {
-            return Err(ProtocolError::Options {
-                field: "store_from",
-                problem: "a --regime dagger run collects no teacher-forcing trajectories to take: its store holds its DAgger rounds alone (--regime tf-dagger trains them over the teacher-forcing data as well)"
-                    .into(),
             });
         }
         let bench = &opts.bench_dir;
@@ -523,13 +553,28 @@ impl Run {
     /// that the source holds are copied; the others (and any already here) are left to the
     /// collection.
     /// Nothing to do once round 0 is collected (a resumed run).
+    ///
+    /// A `dagger` run collects no round 0 of its own: with `--store-from` its round 0 is the
+    /// source's teacher-forcing trajectories, every one of them (an error names how many the
+    /// source lacks), and each DAgger epoch trains over them and the rounds so far, as the
+    /// paper's aggregated dataset does. A killed import resumes (what was copied stays).
     fn import_store(
         &self,
         src: &Path,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<(), ProtocolError> {
-        if self.state.collected > 0 {
+        let dagger = self.cfg.protocol.regime == Regime::Dagger;
+        if self.state.collected > 0 && !dagger {
             return Ok(());
+        }
+        if dagger && !self.state.epochs.is_empty() && !self.store.keys()?.iter().any(|k| k.0 == 0) {
+            return Err(ProtocolError::Options {
+                field: "store_from",
+                problem: format!(
+                    "{} has trained without teacher-forcing trajectories; it cannot take them now (start it again in another --out)",
+                    self.dir.display()
+                ),
+            });
         }
         let file = if src.is_dir() {
             src.join(STORE_FILE)
@@ -578,6 +623,20 @@ impl Run {
                     loss: None,
                 })
             })?;
+        if dagger {
+            let here: std::collections::BTreeSet<(u32, u64)> =
+                self.store.keys()?.into_iter().collect();
+            let missing = keys.iter().filter(|k| !here.contains(k)).count();
+            if missing > 0 {
+                return Err(ProtocolError::Options {
+                    field: "store_from",
+                    problem: format!(
+                        "{}: {missing} of this run's {total} training episodes have no teacher-forcing trajectory there (a dagger run trains over its source's whole round 0; give it the teacher-forcing run of the same --train-episodes and --seed)",
+                        file.display()
+                    ),
+                });
+            }
+        }
         self.log(serde_json::json!({
             "event": "store_import", "from": file, "trajectories": copied,
             "seconds": started.elapsed().as_secs_f64(),
@@ -638,6 +697,23 @@ impl Run {
     /// trajectories, or another run's store, is an error, never trained on).
     fn check_store_complete(&self) -> Result<(), ProtocolError> {
         let keys: std::collections::BTreeSet<(u32, u64)> = self.store.keys()?.into_iter().collect();
+        // A dagger run's round 0 is imported whole (`--store-from`) or absent; an import cut
+        // short must be finished before anything trains on it.
+        if self.cfg.protocol.regime == Regime::Dagger && keys.iter().any(|k| k.0 == 0) {
+            let missing = self
+                .round_specs(0)
+                .into_iter()
+                .filter(|s| !keys.contains(&(0, s.episode_id)))
+                .count();
+            if missing > 0 && self.opts.store_from.is_none() {
+                return Err(ProtocolError::Store {
+                    path: self.store.path().to_path_buf(),
+                    problem: format!(
+                        "the teacher-forcing trajectories were being imported ({missing} still missing): re-run with the same --store-from"
+                    ),
+                });
+            }
+        }
         let first = u32::from(self.opts.start_checkpoint.is_some());
         for round in first..self.state.collected {
             let missing = self
@@ -794,26 +870,16 @@ impl Run {
             Some(load_checkpoint(&self.dir.join(last).join("checkpoint.safetensors"))?.0)
         };
         let beta = self.beta(round);
-        let done = AtomicUsize::new(total - pending.len());
         let started = Instant::now();
-        let mut steps = 0usize;
-        for chunk in pending.chunks(COMMIT_EVERY) {
-            let trajectories = chunk
-                .par_iter()
-                .map(|spec| {
-                    let t = self.collect_one(spec, &worlds, policy.as_ref(), round, beta)?;
-                    progress(Progress {
-                        stage,
-                        done: done.fetch_add(1, Ordering::SeqCst) + 1,
-                        total,
-                        loss: None,
-                    });
-                    Ok(t)
-                })
-                .collect::<Result<Vec<Trajectory>, ProtocolError>>()?;
-            steps += trajectories.iter().map(|t| t.data.steps()).sum::<usize>();
-            self.store.put_all(&trajectories)?;
-        }
+        let walk = Walk {
+            worlds: &worlds,
+            policy: policy.as_ref(),
+            round,
+            beta,
+            stage,
+            total,
+        };
+        let steps = self.collect_into(&self.store, &pending, &walk, progress)?;
         let seconds = started.elapsed().as_secs_f64();
         let stats = self.store.stats()?;
         self.scalars(
@@ -837,6 +903,38 @@ impl Run {
             "episodes_per_s": pending.len() as f64 / seconds.max(1e-9),
             "store": stats, "bytes_per_step": stats.bytes_per_step(),
         }))
+    }
+
+    /// Walks `pending` as `walk` says, in parallel, committing [`COMMIT_EVERY`] trajectories
+    /// at a time into `store`; returns the steps collected.
+    fn collect_into(
+        &self,
+        store: &FeatureStore,
+        pending: &[&EpisodeSpec],
+        walk: &Walk,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<usize, ProtocolError> {
+        let done = AtomicUsize::new(walk.total - pending.len());
+        let mut steps = 0;
+        for chunk in pending.chunks(COMMIT_EVERY) {
+            let trajectories = chunk
+                .par_iter()
+                .map(|spec| {
+                    let t =
+                        self.collect_one(spec, walk.worlds, walk.policy, walk.round, walk.beta)?;
+                    progress(Progress {
+                        stage: walk.stage,
+                        done: done.fetch_add(1, Ordering::SeqCst) + 1,
+                        total: walk.total,
+                        loss: None,
+                    });
+                    Ok(t)
+                })
+                .collect::<Result<Vec<Trajectory>, ProtocolError>>()?;
+            steps += trajectories.iter().map(|t| t.data.steps()).sum::<usize>();
+            store.put_all(&trajectories)?;
+        }
+        Ok(steps)
     }
 
     fn collect_one(
@@ -895,6 +993,7 @@ impl Run {
         let tcfg = TrainerConfig {
             lr: self.cfg.protocol.min_lr,
             grad_clip_norm: self.cfg.protocol.grad_clip_norm,
+            adam_eps: self.cfg.protocol.adam_eps,
             shards: self.cfg.shards,
             dropout_seed: self.cfg.seed,
             ..TrainerConfig::default()
@@ -1035,6 +1134,7 @@ impl Run {
             mean_loss,
             last_lr: lr,
             val: None,
+            diagnostics: None,
         });
         state.epochs_in_round += 1;
         state.last = Some(name);
@@ -1070,6 +1170,7 @@ impl Run {
             .join(checkpoint_name(epoch))
             .join("checkpoint.safetensors");
         let (model, _) = load_checkpoint(&weights)?;
+        let diagnostics = self.diagnose(&model, epoch, progress)?;
         let digest = file_digest(&weights)?;
         let agent = LearnedAgent::new(
             model,
@@ -1122,28 +1223,95 @@ impl Run {
             "episodes_per_s": stats.num_episodes as f64 / seconds.max(1e-9),
         }))?;
         current.val = Some(stats);
-        let better = match state.best.and_then(|b| state.epochs_val(b)) {
-            None => true,
-            // SPL, then SR; a tie goes to the later epoch (validation cannot tell them apart,
-            // so the longer-trained model is kept) and does not count against the patience: a
-            // model that reaches no goal yet is not stopped for it, nor kept at its first epoch.
-            Some(best) => {
-                let key = |s: &Aggregate| (s.mean.spl, s.mean.success);
-                key(&stats) >= key(best)
-            }
-        };
-        if better {
-            state.best = Some(epoch);
-        }
-        if state.round == 0 {
-            state.since_best = if better { 0 } else { state.since_best + 1 };
-            if state.since_best >= self.cfg.protocol.patience
-                && state.epochs_in_round < self.cfg.protocol.max_epochs
-            {
-                state.stopped_early = true;
-            }
-        }
+        current.diagnostics = Some(diagnostics);
+        let best = state.best.and_then(|b| state.epochs_val(b)).copied();
+        let p = &self.cfg.protocol;
+        after_validation(
+            &mut state,
+            best.as_ref(),
+            epoch,
+            &stats,
+            p.patience,
+            p.max_epochs,
+        );
         self.commit(state)
+    }
+
+    /// The teacher-forced diagnostics of `model` (an epoch's weights), logged and written to
+    /// TensorBoard (`diag/train/...`, `diag/val_seen/...`). The first call collects the
+    /// expert's trajectories of the validation episodes into `val_store.redb` (resumable: a
+    /// killed collection keeps what it committed).
+    fn diagnose(
+        &self,
+        model: &Model,
+        epoch: usize,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<EpochDiagnostics, ProtocolError> {
+        let started = Instant::now();
+        let mut keys = self.store.keys()?;
+        keys.retain(|k| k.0 <= self.state.round);
+        keys.sort_unstable();
+        let sample = seeded_subset(keys.len(), DIAGNOSTIC_EPISODES, self.cfg.seed, 0xd1a6_0000);
+        let keys: Vec<_> = sample.into_iter().map(|i| keys[i]).collect();
+        let train: Vec<_> = self
+            .store
+            .get_all(&keys)?
+            .into_iter()
+            .map(|t| t.data)
+            .collect();
+        let val = self.val_trajectories(progress)?;
+        let batch = self.cfg.protocol.batch_size;
+        let d = EpochDiagnostics {
+            train: teacher_forced(model, &train.iter().collect::<Vec<_>>(), batch)?,
+            val_seen: teacher_forced(model, &val.iter().collect::<Vec<_>>(), batch)?,
+        };
+        let mut scalars = d.train.scalars("diag/train");
+        scalars.extend(d.val_seen.scalars("diag/val_seen"));
+        let named: Vec<(&str, f64)> = scalars.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        self.scalars(epoch, &named)?;
+        self.log(serde_json::json!({
+            "event": "diagnostics", "epoch": epoch, "train": d.train, "val_seen": d.val_seen,
+            "seconds": started.elapsed().as_secs_f64(),
+        }))?;
+        Ok(d)
+    }
+
+    /// The expert's trajectories of the validation episodes, collected into `val_store.redb`
+    /// the first time (the same observations as the training store's round 0).
+    fn val_trajectories(
+        &self,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<Vec<sasra_model::EpisodeData>, ProtocolError> {
+        let mut identity = self.store_identity.clone();
+        if let Some(obj) = identity.as_object_mut() {
+            obj.insert("split".into(), self.cfg.benchmark.val_seen.clone().into());
+            obj.insert(
+                "val_episodes".into(),
+                serde_json::json!(self.cfg.protocol.val_episodes),
+            );
+        }
+        let store = FeatureStore::open(&self.dir.join(VAL_STORE_FILE), &identity)?;
+        let specs = pick_train(&self.val_split, None, self.cfg.seed)?;
+        let have: std::collections::BTreeSet<u64> =
+            store.keys()?.into_iter().map(|k| k.1).collect();
+        let pending: Vec<&EpisodeSpec> = specs
+            .iter()
+            .filter(|s| !have.contains(&s.episode_id))
+            .collect();
+        if !pending.is_empty() {
+            let worlds = load_worlds(&pending, &self.scenes_dir, &self.env)?;
+            let walk = Walk {
+                worlds: &worlds,
+                policy: None,
+                round: 0,
+                beta: 1.0,
+                stage: Stage::CollectVal,
+                total: specs.len(),
+            };
+            self.collect_into(&store, &pending, &walk, progress)?;
+        }
+        let keys: Vec<_> = specs.iter().map(|s| (0, s.episode_id)).collect();
+        Ok(store.get_all(&keys)?.into_iter().map(|t| t.data).collect())
     }
 
     fn report(&self) -> Result<RunReport, ProtocolError> {
