@@ -1,24 +1,42 @@
 //! The tables, the paired tests of the paper's claims and the controls, from the evaluated
 //! episodes of every agent.
+//!
+//! - [`verdicts`]: what a comparison concludes: the blind-level rule and Holm's correction.
+//! - [`timer`]: the timer control, whether an agent stops where it got to or after a count.
 
 use crate::plan::{agents, paper_table1, paper_table2, Agent, Metric, Phase, ARMS, METRICS};
-use crate::stats::{bootstrap, paired, Interval, Verdict, RESAMPLES};
+use crate::stats::{bootstrap, paired_test, Interval, PairedTest, Verdict, RESAMPLES};
 use sasra_eval::EpisodeLine;
 use serde::Serialize;
 use std::collections::BTreeMap;
+
+pub mod timer;
+pub mod verdicts;
+
+pub use timer::{reference_path_m, TimerControl};
+pub use verdicts::{BlindCheck, Conclusion};
 
 /// The validation splits, and the instruction-shuffled val_unseen of the control.
 pub const VAL_SEEN: &str = "val_seen";
 pub const VAL_UNSEEN: &str = "val_unseen";
 pub const VAL_UNSEEN_SHUFFLED: &str = "val_unseen_shuffled";
+/// val_unseen's episodes, walked by SASRA with its decoder's step encoding held at t = 0 (the
+/// timer control: does SASRA stop by its clock?).
+pub const VAL_UNSEEN_STEP0: &str = "val_unseen_step0";
 
 /// Every evaluation `reproduce` made: for each (agent, split), one list of episodes per seed
-/// (in the order of `seeds`).
+/// it was evaluated at, in the order of `seeds`: all of them, or the first few for an agent
+/// trained at fewer seeds than the others. A figure is over the seeds its agent has; a
+/// comparison over the seeds both sides have.
 #[derive(Clone, Debug, Default)]
 pub struct Results {
     pub scale: String,
     pub seeds: Vec<u64>,
     pub evals: BTreeMap<(Agent, &'static str), Vec<Vec<EpisodeLine>>>,
+    /// For the timer control: each split's reference path lengths (m, [`reference_path_m`]) by
+    /// episode id. A split without them has no timer control; one with them must hold every
+    /// episode evaluated there.
+    pub reference_path_m: BTreeMap<&'static str, BTreeMap<u64, f64>>,
 }
 
 /// One agent's figures on one split: each metric's mean and interval over seeds and episodes.
@@ -63,12 +81,74 @@ pub struct Comparison {
     pub b: String,
     pub split: &'static str,
     pub metric: &'static str,
+    /// How many seeds, and episodes per seed, the difference is over.
+    pub seeds: usize,
+    pub episodes: usize,
     /// `a - b` with its 95% interval (for TL and NE, `b - a`, so positive is always "a is
     /// better").
     pub difference: Interval,
+    /// What the interval alone says, before the blind-level rule and Holm's correction: read
+    /// `conclusion` (`interval_verdict` in the JSON).
+    #[serde(rename = "interval_verdict")]
     pub verdict: Verdict,
+    /// The two-sided paired bootstrap p-value of a zero difference ([`paired_test`]).
+    pub p_value: f64,
+    /// `p_value` adjusted by Holm-Bonferroni over the paper's claims; none for a control.
+    pub p_holm: Option<f64>,
+    /// Whether `a`, and `b`, is at the blind agents' level on this split; none where that is
+    /// not asked (a blind agent, an agent given shuffled instructions).
+    pub a_at_blind_level: Option<bool>,
+    pub b_at_blind_level: Option<bool>,
+    /// What the comparison concludes, the blind-level rule and Holm's correction applied
+    /// (`verdict` in the JSON: what a tool filtering on it must read).
+    #[serde(rename = "verdict")]
+    pub conclusion: Conclusion,
     /// The same difference in the paper's tables, where it has both figures.
     pub paper: Option<f64>,
+}
+
+impl Comparison {
+    fn new(claim: String, a: String, b: String, split: &'static str, metric: &'static str) -> Self {
+        Comparison {
+            claim,
+            a,
+            b,
+            split,
+            metric,
+            seeds: 0,
+            episodes: 0,
+            difference: Interval {
+                mean: 0.0,
+                lo: 0.0,
+                hi: 0.0,
+            },
+            verdict: Verdict::CannotTell,
+            p_value: 1.0,
+            p_holm: None,
+            a_at_blind_level: None,
+            b_at_blind_level: None,
+            conclusion: Conclusion::CannotTell,
+            paper: None,
+        }
+    }
+
+    /// The same with the test of `x - y`, `x[seed][episode]`.
+    fn tested(self, x: &[Vec<f64>], y: &[Vec<f64>], rng_seed: u64) -> Self {
+        let PairedTest {
+            difference,
+            p_value,
+        } = paired_test(x, y, RESAMPLES, rng_seed);
+        let verdict = Verdict::of(&difference);
+        Comparison {
+            seeds: x.len(),
+            episodes: x.first().map_or(0, Vec::len),
+            difference,
+            verdict,
+            p_value,
+            conclusion: Conclusion::from(verdict),
+            ..self
+        }
+    }
 }
 
 /// Everything `reproduce` reports.
@@ -80,6 +160,9 @@ pub struct Report {
     pub table2: Vec<Row2>,
     pub claims: Vec<Comparison>,
     pub controls: Vec<Comparison>,
+    /// Every learned agent against the blind agents, on each split.
+    pub blind_level: Vec<BlindCheck>,
+    pub timer_control: TimerControl,
 }
 
 impl Results {
@@ -105,9 +188,9 @@ impl Results {
     fn check(&mut self) -> Result<(), String> {
         let mut ids: BTreeMap<&'static str, (String, Vec<u64>)> = BTreeMap::new();
         for ((agent, split), per_seed) in self.evals.iter_mut() {
-            if per_seed.len() != self.seeds.len() {
+            if per_seed.is_empty() || per_seed.len() > self.seeds.len() {
                 return Err(format!(
-                    "{} on {split}: {} seeds evaluated, expected {}",
+                    "{} on {split}: {} seeds evaluated, expected 1 to {}",
                     agent.key(),
                     per_seed.len(),
                     self.seeds.len()
@@ -139,20 +222,30 @@ impl Results {
                 }
             }
         }
+        for (split, (_, want)) in &ids {
+            let Some(lengths) = self.reference_path_m.get(split) else {
+                continue;
+            };
+            if let Some(id) = want.iter().find(|id| !lengths.contains_key(id)) {
+                return Err(format!(
+                    "{split}: episode {id} has no reference path length, but the split has some"
+                ));
+            }
+        }
         Ok(())
     }
 
     fn figures(&self, agent: Agent, split: &'static str) -> Result<Figures, String> {
         let mut metrics = BTreeMap::new();
-        let mut episodes = 0;
+        let (mut seeds, mut episodes) = (0, 0);
         for (i, m) in METRICS.iter().enumerate() {
             let v = self.values(agent, split, *m)?;
-            episodes = v[0].len();
+            (seeds, episodes) = (v.len(), v[0].len());
             metrics.insert(m.name(), bootstrap(&v, RESAMPLES, 1000 + i as u64));
         }
         Ok(Figures {
             episodes,
-            seeds: self.seeds.len(),
+            seeds,
             metrics,
         })
     }
@@ -166,7 +259,7 @@ impl Results {
         metric: Metric,
         paper: Option<f64>,
     ) -> Result<Comparison, String> {
-        let (x, y) = (
+        let (x, y) = common_seeds(
             self.values(a, split, metric)?,
             self.values(b, split, metric)?,
         );
@@ -175,16 +268,10 @@ impl Results {
         } else {
             (y, x)
         };
-        let difference = paired(&x, &y, RESAMPLES, 77);
         Ok(Comparison {
-            claim: claim.to_owned(),
-            a: a.key(),
-            b: b.key(),
-            split,
-            metric: metric.name(),
-            verdict: Verdict::of(&difference),
-            difference,
             paper,
+            ..Comparison::new(claim.to_owned(), a.key(), b.key(), split, metric.name())
+                .tested(&x, &y, 77)
         })
     }
 
@@ -227,8 +314,16 @@ impl Results {
                 paper,
             });
         }
-        let claims = self.claims()?;
-        let controls = self.controls()?;
+        let blind_level = self.blind_checks()?;
+        let levels = verdicts::BlindLevels::of_checks(&blind_level);
+        let mut claims = self.claims()?;
+        let mut controls = self.controls()?;
+        verdicts::correct_for_many(&mut claims);
+        for c in claims.iter_mut().chain(controls.iter_mut()) {
+            levels.mark(c);
+            c.conclude();
+        }
+        let timer_control = self.timer_control()?;
         Ok(Report {
             scale: self.scale,
             seeds: self.seeds,
@@ -236,6 +331,8 @@ impl Results {
             table2,
             claims,
             controls,
+            blind_level,
+            timer_control,
         })
     }
 
@@ -262,7 +359,8 @@ impl Results {
         };
         let mut out = Vec::new();
         let mut push = |claim: &str, a, b, split, metric| -> Result<(), String> {
-            out.push(self.compare(claim, a, b, split, metric, paper_diff(a, b, split, metric))?);
+            let paper = paper_diff(a, b, split, metric);
+            out.push(self.compare(claim, a, b, split, metric, paper)?);
             Ok(())
         };
         for phase in [Phase::Dagger, Phase::Tf] {
@@ -334,24 +432,50 @@ impl Results {
         let mut out = Vec::new();
         if self.evals.contains_key(&(sasra, VAL_UNSEEN_SHUFFLED)) {
             for metric in [Metric::Sr, Metric::Spl] {
-                let (x, y) = (
+                let (x, y) = common_seeds(
                     self.values(sasra, VAL_UNSEEN, metric)?,
                     self.values(sasra, VAL_UNSEEN_SHUFFLED, metric)?,
                 );
-                let difference = paired(&x, &y, RESAMPLES, 78);
-                out.push(Comparison {
-                    claim: format!(
-                        "SASRA (DAgger) follows its instructions: {} with its own instruction over another path's",
-                        metric.name()
+                let claim = format!(
+                    "SASRA (DAgger) follows its instructions: {} with its own instruction over another path's",
+                    metric.name()
+                );
+                let b = format!("{} with shuffled instructions", sasra.key());
+                out.push(
+                    Comparison::new(claim, sasra.key(), b, VAL_UNSEEN, metric.name())
+                        .tested(&x, &y, 78),
+                );
+            }
+        }
+        for phase in [Phase::Tf, Phase::Dagger] {
+            let agent = Agent::Learned {
+                arm: "sasra",
+                phase,
+            };
+            if !self.evals.contains_key(&(agent, VAL_UNSEEN_STEP0)) {
+                continue;
+            }
+            for metric in [Metric::Sr, Metric::Spl] {
+                let (x, y) = common_seeds(
+                    self.values(agent, VAL_UNSEEN, metric)?,
+                    self.values(agent, VAL_UNSEEN_STEP0, metric)?,
+                );
+                let claim = format!(
+                    "SASRA ({}) leans on its decoder's clock: {} with its step encoding over the same weights with it held at t = 0",
+                    match phase {
+                        Phase::Tf => "teacher forcing",
+                        Phase::Dagger => "DAgger",
+                    },
+                    metric.name()
+                );
+                let b = format!("{} with its step encoding held at t = 0", agent.key());
+                out.push(
+                    Comparison::new(claim, agent.key(), b, VAL_UNSEEN, metric.name()).tested(
+                        &x,
+                        &y,
+                        79 + phase as u64,
                     ),
-                    a: sasra.key(),
-                    b: format!("{} with shuffled instructions", sasra.key()),
-                    split: VAL_UNSEEN,
-                    metric: metric.name(),
-                    verdict: Verdict::of(&difference),
-                    difference,
-                    paper: None,
-                });
+                );
             }
         }
         let dir = Agent::Learned {
@@ -393,6 +517,14 @@ impl Results {
     }
 }
 
+/// `x` and `y`, `[seed][episode]`, cut to the seeds both have: the first ones ([`Results`]).
+fn common_seeds(mut x: Vec<Vec<f64>>, mut y: Vec<Vec<f64>>) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let k = x.len().min(y.len());
+    x.truncate(k);
+    y.truncate(k);
+    (x, y)
+}
+
 fn phase_name(p: Phase) -> &'static str {
     match p {
         Phase::Tf => "teacher forcing",
@@ -405,8 +537,19 @@ fn cell(i: &Interval, metric: &str) -> String {
     format!("{:.d$} [{:.d$}, {:.d$}]", i.mean, i.lo, i.hi)
 }
 
-fn signed(i: &Interval) -> String {
-    format!("{:+.3} [{:+.3}, {:+.3}]", i.mean, i.lo, i.hi)
+/// "1 seed", "3 seeds".
+fn seeds_phrase(n: usize) -> String {
+    format!("{n} seed{}", if n == 1 { "" } else { "s" })
+}
+
+/// "2 seeds" when every row has as many, "1 to 2 seeds (each row says)" when not.
+fn seeds_range(rows: impl Iterator<Item = usize>) -> String {
+    let (lo, hi) = rows.fold((usize::MAX, 0), |(lo, hi), n| (lo.min(n), hi.max(n)));
+    if lo >= hi {
+        seeds_phrase(hi)
+    } else {
+        format!("{lo} to {hi} seeds (each row says)")
+    }
 }
 
 const TABLE_METRICS: [&str; 5] = ["SR", "SPL", "nDTW", "TL", "NE"];
@@ -427,8 +570,10 @@ impl Report {
         let mut s = self.heading("Table 1");
         if let Some(r) = self.table1.first() {
             s += &format!(
-                "val_seen: {} episodes; val_unseen: {} episodes.\n\n",
-                r.val_seen.episodes, r.val_unseen.episodes
+                "val_seen: {} episodes; val_unseen: {} episodes; {}.\n\n",
+                r.val_seen.episodes,
+                r.val_unseen.episodes,
+                seeds_range(self.table1.iter().map(|r| r.val_seen.seeds))
             );
         }
         s += "| Model | Teacher forcing | DAgger | | ";
@@ -437,8 +582,8 @@ impl Report {
                 s += &format!("{split} {m} | ");
             }
         }
-        s += "\n|---|---|---|---|";
-        s += &"---|".repeat(10);
+        s += "seeds |\n|---|---|---|---|";
+        s += &"---|".repeat(11);
         s += "\n";
         for r in &self.table1 {
             let name = r.label.split(" (").next().unwrap_or(&r.label);
@@ -453,14 +598,14 @@ impl Report {
                     s += &format!("{} | ", cell(&f.metrics[m], m));
                 }
             }
-            s += "\n| | | | paper | ";
+            s += &format!("{} | \n| | | | paper | ", r.val_seen.seeds);
             for p in [r.paper_val_seen, r.paper_val_unseen] {
                 match p {
                     Some(p) => p.iter().for_each(|v| s += &format!("{v:.2} | ")),
                     None => s += &"not in the paper | ".repeat(5),
                 }
             }
-            s += "\n";
+            s += " | \n";
         }
         s
     }
@@ -469,9 +614,13 @@ impl Report {
     pub fn table2_md(&self) -> String {
         let mut s = self.heading("Table 2 (val_seen)");
         if let Some(r) = self.table2.first() {
-            s += &format!("val_seen: {} episodes.\n\n", r.val_seen.episodes);
+            s += &format!(
+                "val_seen: {} episodes; {}.\n\n",
+                r.val_seen.episodes,
+                seeds_range(self.table2.iter().map(|r| r.val_seen.seeds))
+            );
         }
-        s += "| # | SM | HAD | DA | | SR | SPL | nDTW | TL | NE |\n|---|---|---|---|---|---|---|---|---|---|\n";
+        s += "| # | SM | HAD | DA | | SR | SPL | nDTW | TL | NE | seeds |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
         let tick = |b: bool| if b { "✓" } else { "" };
         for r in &self.table2 {
             s += &format!(
@@ -484,42 +633,11 @@ impl Report {
             for m in TABLE_METRICS {
                 s += &format!("{} | ", cell(&r.val_seen.metrics[m], m));
             }
-            s += "\n| | | | | paper | ";
+            s += &format!("{} | \n| | | | | paper | ", r.val_seen.seeds);
             for v in r.paper {
                 s += &format!("{v:.2} | ");
             }
-            s += "\n";
-        }
-        s
-    }
-
-    /// The paired tests of the paper's claims and the controls.
-    pub fn comparisons_md(&self) -> String {
-        let mut s = self.heading("The paper's claims, tested by paired differences");
-        s = s.replace(
-            "; the paper's figure on the line below",
-            ". Each difference is a minus b on the same episodes and seeds (for TL and NE, b minus a), so \
-             positive always means a is better; `supports` when its interval is above zero, `contradicts` \
-             when below, `cannot tell` when it holds zero",
-        );
-        for (title, rows) in [
-            ("Claims of the paper", &self.claims),
-            ("Controls (not in the paper)", &self.controls),
-        ] {
-            s += &format!("## {title}\n\n| claim | a | b | split | difference | verdict | paper |\n|---|---|---|---|---|---|---|\n");
-            for c in rows.iter() {
-                s += &format!(
-                    "| {} | {} | {} | {} | {} | **{}** | {} |\n",
-                    c.claim,
-                    c.a,
-                    c.b,
-                    c.split,
-                    signed(&c.difference),
-                    c.verdict.name(),
-                    c.paper.map_or(String::new(), |p| format!("{p:+.2}"))
-                );
-            }
-            s += "\n";
+            s += " | \n";
         }
         s
     }
@@ -551,29 +669,6 @@ impl Report {
         }
         for r in &self.table2 {
             line("2", &r.agent, VAL_SEEN, &r.val_seen, Some(r.paper));
-        }
-        s
-    }
-
-    /// The comparisons as CSV.
-    pub fn comparisons_csv(&self) -> String {
-        let mut s = String::from("kind,claim,a,b,split,metric,difference,lo,hi,verdict,paper\n");
-        for (kind, rows) in [("claim", &self.claims), ("control", &self.controls)] {
-            for c in rows.iter() {
-                s += &format!(
-                    "{kind},\"{}\",{},{},{},{},{},{},{},{},{}\n",
-                    c.claim.replace('"', "'"),
-                    c.a,
-                    c.b,
-                    c.split,
-                    c.metric,
-                    c.difference.mean,
-                    c.difference.lo,
-                    c.difference.hi,
-                    c.verdict.name(),
-                    c.paper.map_or(String::new(), |p| p.to_string())
-                );
-            }
         }
         s
     }
@@ -653,6 +748,9 @@ mod tests {
             .find(|c| c.a == "sasra/dagger" && c.b == "seq2seq/dagger" && c.split == VAL_UNSEEN)
             .unwrap();
         assert_eq!(over.verdict, Verdict::Supports);
+        // Seq2Seq solves nothing, as Forward-Only: the interval's `supports` is not earned.
+        assert_eq!(over.conclusion, Conclusion::BlindLevel);
+        assert_eq!((over.seeds, over.episodes), (1, 40));
         assert_eq!(over.paper, Some(0.05));
         let tf = rep
             .claims
@@ -676,7 +774,14 @@ mod tests {
         );
         assert!(md.contains("| paper | not in the paper |"), "{md}");
         assert!(rep.tables_csv().lines().count() == 1 + 13 * 2 * 6 + 4 * 6);
-        assert!(rep.comparisons_md().contains("**supports**"));
+        let md = rep.comparisons_md();
+        assert!(md.contains("**supports**"), "{md}");
+        assert!(
+            md.contains("**cannot tell: baseline at the blind agents' level**"),
+            "{md}"
+        );
+        assert!(md.contains("## Timer control"), "{md}");
+        assert!(md.contains("no reference path lengths were given"), "{md}");
         assert!(rep.table2_md().contains("| 4 | ✓ | ✓ | ✓ | ours |"));
     }
 

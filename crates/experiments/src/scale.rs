@@ -15,6 +15,12 @@ pub enum Scale {
     /// tiny model preset, 300 training episodes, at most 6 epochs of teacher forcing and one
     /// DAgger round of 2, evaluations on 100 episodes of each validation split.
     Small,
+    /// Sized to decide the paper's claims on 2 cores over several sittings: the paper-size
+    /// benchmark, the quick model preset (H 128) for every model, 1,500 training episodes, at
+    /// most 5 epochs of teacher forcing (early stopping on 100 val_seen episodes), one DAgger
+    /// round of 500 episodes trained with the teacher-forcing data, evaluations on 300
+    /// episodes of each validation split; SASRA and CMA at 2 seeds, the others at 1.
+    Medium,
     /// The paper's protocol at the paper's sizes (H 512, 10,819 training episodes, 20 epochs,
     /// 3 DAgger rounds, whole validation splits), three seeds.
     Paper,
@@ -36,6 +42,9 @@ pub struct ScaleConfig {
     pub eval_episodes: Option<usize>,
     /// Training seeds when `--seeds` is not given.
     pub default_seeds: usize,
+    /// The arms trained at every seed; `None`: all of them. The others are trained at the
+    /// first seed only (the blind agents are evaluated at every seed).
+    pub multi_seed_arms: Option<&'static [&'static str]>,
     /// Episodes evaluated side by side by a learned agent.
     pub eval_batch: usize,
     /// How the scale's encoders are pretrained (`sasra pretrain`) when they are.
@@ -54,12 +63,26 @@ pub struct PretrainScale {
     pub lr: f64,
 }
 
+impl PretrainScale {
+    /// 8,000 training frames and 1,000 held out, 8 epochs: the small and medium scales'.
+    fn frames_8000() -> PretrainScale {
+        PretrainScale {
+            frames: 8000,
+            val_frames: 1000,
+            epochs: 8,
+            batch_size: 32,
+            lr: 1e-3,
+        }
+    }
+}
+
 impl Scale {
     /// The scale called `name` (smoke, small or paper).
     pub fn from_name(name: &str) -> Option<Scale> {
         match name {
             "smoke" => Some(Scale::Smoke),
             "small" => Some(Scale::Small),
+            "medium" => Some(Scale::Medium),
             "paper" => Some(Scale::Paper),
             _ => None,
         }
@@ -69,6 +92,7 @@ impl Scale {
         match self {
             Scale::Smoke => "smoke",
             Scale::Small => "small",
+            Scale::Medium => "medium",
             Scale::Paper => "paper",
         }
     }
@@ -90,7 +114,8 @@ impl Scale {
                     min_lr: 1e-4,
                     max_lr: 1e-3,
                     lr_cycle_epochs: 4.0,
-                    grad_clip_norm: Some(1.0),
+                    grad_clip_norm: None,
+                    adam_eps: sasra_model::train::ADAM_EPS,
                     dagger_rounds: 1,
                     dagger_beta: 0.75,
                     dagger_epochs: 1,
@@ -101,6 +126,7 @@ impl Scale {
                 },
                 eval_episodes: Some(3),
                 default_seeds: 1,
+                multi_seed_arms: None,
                 eval_batch: 4,
                 pretrain: PretrainScale {
                     frames: 32,
@@ -124,7 +150,9 @@ impl Scale {
                     min_lr: 1e-4,
                     max_lr: 1e-3,
                     lr_cycle_epochs: 4.0,
+                    // As measured on 2026-12-20: clipped, burn's epsilon.
                     grad_clip_norm: Some(1.0),
+                    adam_eps: 1e-5,
                     dagger_rounds: 1,
                     dagger_beta: 0.75,
                     dagger_epochs: 2,
@@ -135,15 +163,46 @@ impl Scale {
                 },
                 eval_episodes: Some(100),
                 default_seeds: 1,
+                multi_seed_arms: None,
                 eval_batch: 16,
-                pretrain: PretrainScale {
-                    frames: 8000,
-                    val_frames: 1000,
-                    epochs: 8,
-                    batch_size: 32,
-                    lr: 1e-3,
-                },
+                pretrain: PretrainScale::frames_8000(),
                 wall_time: "about 2 hours at one seed (measured: see the README)",
+            },
+            Scale::Medium => ScaleConfig {
+                scale: self,
+                bench_preset: BenchPreset::Paper,
+                bench_seed: 0,
+                model_preset: ModelPreset::Quick,
+                protocol: ProtocolConfig {
+                    regime: Regime::Tf,
+                    batch_size: 5,
+                    max_epochs: 5,
+                    patience: 2,
+                    // Ten times the paper's LR (2e-6 to 1e-4) for 5 epochs instead of 20, as
+                    // the quick-preset runs measured since 2026-12-20; clipped at 1 per
+                    // parameter (VLN-CE does not clip; at this LR the clip keeps the first
+                    // iterations' steps bounded), Adam's epsilon VLN-CE's.
+                    min_lr: 1e-4,
+                    max_lr: 1e-3,
+                    lr_cycle_epochs: 4.0,
+                    grad_clip_norm: Some(1.0),
+                    adam_eps: sasra_model::train::ADAM_EPS,
+                    dagger_rounds: 1,
+                    dagger_beta: 0.75,
+                    dagger_epochs: 1,
+                    dagger_episodes: Some(500),
+                    train_episodes: Some(1500),
+                    val_episodes: Some(100),
+                    eval_batch: 25,
+                },
+                eval_episodes: Some(300),
+                default_seeds: 2,
+                multi_seed_arms: Some(&["sasra", "cma"]),
+                eval_batch: 25,
+                pretrain: PretrainScale::frames_8000(),
+                wall_time: "projected, not yet measured whole: about 14 hours on 2 cores (SASRA's \
+                            teacher-forcing epoch over 1,500 episodes measured at 1,000 to \
+                            1,100 s on 2026-12-21; see the README)",
             },
             Scale::Paper => ScaleConfig {
                 scale: self,
@@ -156,6 +215,7 @@ impl Scale {
                 },
                 eval_episodes: None,
                 default_seeds: 3,
+                multi_seed_arms: None,
                 eval_batch: 16,
                 pretrain: PretrainScale {
                     frames: 50_000,
@@ -189,7 +249,7 @@ mod tests {
 
     #[test]
     fn every_scale_is_valid_and_named() {
-        for s in [Scale::Smoke, Scale::Small, Scale::Paper] {
+        for s in [Scale::Smoke, Scale::Small, Scale::Medium, Scale::Paper] {
             assert_eq!(Scale::from_name(s.name()), Some(s));
             let c = s.config();
             c.protocol_for(Regime::Tf).validate().unwrap();
