@@ -37,6 +37,7 @@ impl LearnedAgent {
             observers,
             groups: Vec::new(),
             prev_actions: vec![0; batch],
+            step_encoding_held: self.step_encoding_held,
         })
     }
 }
@@ -72,6 +73,8 @@ pub struct LearnedBatchPolicy {
     groups: Vec<Group>,
     /// Per slot: 0 at the start, `1 + a` after action `a`.
     prev_actions: Vec<u8>,
+    /// SASRA's decoder reads step 0's encoding throughout (the timer control).
+    step_encoding_held: bool,
 }
 
 /// One group of a wave: its model state and the slot of each of its agents (rows).
@@ -136,7 +139,7 @@ impl LearnedBatchPolicy {
                     .iter()
                     .map(|e| e.instruction_tokens.as_slice())
                     .collect();
-                let state = self.model.begin(&instructions).map_err(|e| {
+                let mut state = self.model.begin(&instructions).map_err(|e| {
                     let culprit = group
                         .iter()
                         .find(|ep| self.model.begin(&[&ep.instruction_tokens]).is_err());
@@ -148,6 +151,9 @@ impl LearnedBatchPolicy {
                         None => AgentError::Model(e),
                     }
                 })?;
+                if self.step_encoding_held {
+                    state.hold_step_encoding();
+                }
                 let first = k * GROUP_SIZE;
                 Ok(Group {
                     state,

@@ -23,6 +23,8 @@ pub struct LearnedAgent {
     pub(crate) env: EnvConfig,
     /// Where the weights came from, for the results' fingerprint.
     source: serde_json::Value,
+    /// SASRA's decoder reads step 0's encoding at every step (the timer control).
+    pub(crate) step_encoding_held: bool,
 }
 
 impl std::fmt::Debug for LearnedAgent {
@@ -74,6 +76,31 @@ impl LearnedAgent {
             cfg,
             map,
             source,
+            step_encoding_held: false,
+        })
+    }
+
+    /// The same agent with SASRA's step encoding held at t = 0 at every step
+    /// ([`RolloutState::hold_step_encoding`]): the timer control. Part of the agent's
+    /// identity, so its evaluations are its own.
+    ///
+    /// # Errors
+    /// A model without the hybrid action decoder's transformer (it reads no step encoding).
+    pub fn with_step_encoding_held(self) -> Result<LearnedAgent, AgentError> {
+        let has_clock = self.cfg.kind == sasra_model::ModelKind::Sasra
+            && self.cfg.ablation != Some(sasra_model::Ablation::NoHad);
+        if !has_clock {
+            return Err(AgentError::Options {
+                field: "hold_step_encoding",
+                problem: format!(
+                    "{} reads no step encoding (only SASRA's hybrid action decoder does)",
+                    AgentFactory::name(&self)
+                ),
+            });
+        }
+        Ok(LearnedAgent {
+            step_encoding_held: true,
+            ..self
         })
     }
 
@@ -99,6 +126,7 @@ impl LearnedAgent {
             state: None,
             prev_action: 0,
             episode_id: None,
+            step_encoding_held: self.step_encoding_held,
         })
     }
 }
@@ -112,7 +140,11 @@ impl AgentFactory for LearnedAgent {
     }
 
     fn identity(&self) -> serde_json::Value {
-        serde_json::json!({ "agent": self.name(), "weights": self.source })
+        let mut id = serde_json::json!({ "agent": self.name(), "weights": self.source });
+        if self.step_encoding_held {
+            id["step_encoding"] = "held at t = 0".into();
+        }
+        id
     }
 
     fn build(&self, _seed: u64) -> Result<Box<dyn Policy + Send>, String> {
@@ -132,6 +164,7 @@ pub struct LearnedPolicy {
     /// 0 at the start, `1 + a` after action `a`.
     prev_action: u8,
     episode_id: Option<u64>,
+    step_encoding_held: bool,
 }
 
 impl LearnedPolicy {
@@ -188,7 +221,12 @@ impl Policy for LearnedPolicy {
         self.prev_action = 0;
         self.episode_id = Some(episode.episode_id);
         self.state = match self.model.begin(&[&episode.instruction_tokens]) {
-            Ok(s) => Some(s),
+            Ok(mut s) => {
+                if self.step_encoding_held {
+                    s.hold_step_encoding();
+                }
+                Some(s)
+            }
             Err(e) => {
                 eprintln!("episode {}: {e}; the agent stops", episode.episode_id);
                 None

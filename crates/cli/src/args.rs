@@ -99,13 +99,17 @@ Examples:
   sasra reproduce --scale small --out repro-small
   sasra reproduce --scale small --seeds 3 --out repro-small")]
 pub struct ReproduceArgs {
-    /// smoke (minutes, the plumbing), small (about 2 hours at one seed) or paper.
+    /// smoke (minutes, the plumbing), small (about 2 hours at one seed, the tiny preset),
+    /// medium (the quick preset on 1,500 training episodes, 300 evaluation episodes per split,
+    /// SASRA and CMA at 2 seeds: projected at about 14 hours, over several sittings) or
+    /// paper (months on 2 cores).
     #[arg(long, value_enum)]
     pub scale: ScaleArg,
     /// The experiment's directory (created; an existing one is resumed).
     #[arg(long)]
     pub out: PathBuf,
-    /// Training seeds 0..N (default: 1 for smoke and small, 3 for paper).
+    /// Training seeds 0..N (default: 1 for smoke and small, 2 for medium, 3 for paper). At
+    /// medium only SASRA and CMA train at the seeds after the first.
     #[arg(long)]
     pub seeds: Option<usize>,
     /// pretrained: first pretrain the preset's encoders (sasra pretrain, into <out>/pretrain)
@@ -199,6 +203,7 @@ pub struct PretrainArgs {
 pub enum ScaleArg {
     Smoke,
     Small,
+    Medium,
     Paper,
 }
 
@@ -217,7 +222,17 @@ pub enum ScaleArg {
   3. DAgger (--regime tf-dagger): from teacher forcing's best, round n = 1..--dagger-rounds
      collects trajectories that execute the expert's action with probability
      --dagger-beta^n and otherwise one sampled from the current policy (labels: always the
-     expert's), adds them to the store, and trains --dagger-epochs epochs over all of it.
+     expert's), adds them to the store, and trains --dagger-epochs epochs over all of it
+     (the teacher-forcing trajectories too: the paper's aggregated dataset). --regime dagger
+     does the same from --from, over --store-from's teacher-forcing trajectories when given;
+  4. diagnostics, after each validation: on 100 training trajectories and on the expert's
+     trajectories of the validation episodes (val_store.redb, collected once), the model's
+     teacher-forced probability of STOP at the expert's STOP step, how often STOP is its
+     choice there, and its accuracy per action: results.json, log.jsonl, TensorBoard diag/.
+     Low under teacher forcing is underfitting; high here but never stopping when it acts is
+     drift, which DAgger addresses.
+Optimizer: Adam as VLN-CE builds it (torch's epsilon 1e-8, no clipping) unless --adam-eps and
+--grad-clip say otherwise; runs before 2026-12-22 used burn's epsilon 1e-5 and clipped at 1.
 Re-running the same command on the same --out resumes it (a killed run loses only the unit of
 work in flight, at most --save-every minutes of an epoch, and ends with the same bytes); a
 different option is refused, naming it.
@@ -250,6 +265,11 @@ pub struct TrainArgs {
     /// loss (weight 1, VLN-CE's PROGRESS_MONITOR.alpha).
     #[arg(long)]
     pub progress_monitor: bool,
+    /// Seq2Seq and Seq2Seq-SM read an embedding of the previous action (VLN-CE's
+    /// SEQ2SEQ.use_prev_action; off by default there and here; runs before 2026-12-22 had
+    /// it on). CMA and SASRA always read it.
+    #[arg(long)]
+    pub prev_action: bool,
     /// Model sizes: tiny (tests), quick (CPU, hidden 128) or paper (hidden 512).
     #[arg(long, value_enum, default_value_t = ModelPresetArg::Quick)]
     pub preset: ModelPresetArg,
@@ -282,8 +302,12 @@ pub struct TrainArgs {
     /// store.redb) instead of collecting them: allowed when both runs see the same
     /// observations (benchmark, --train-episodes, --seed, encoders, cameras, map; Seq2Seq and
     /// CMA share one, as do the models with a map), refused naming the first that differs.
-    /// The source must not be in use by a running process. Not for --regime dagger, whose
-    /// store holds its DAgger rounds alone.
+    /// The source must not be in use by a running process. With --regime dagger, the source
+    /// is the teacher-forcing run --from came from (it must hold every training episode):
+    /// its trajectories are the dagger run's round 0, and each DAgger epoch trains over them
+    /// and the rounds so far, as the paper's aggregated dataset and --regime tf-dagger do;
+    /// without it a dagger run trains on its own rounds alone (VLN-CE's DAgger from a
+    /// checkpoint).
     #[arg(long, requires = "bench")]
     pub store_from: Option<PathBuf>,
     /// The protocol: a benchmark directory with train/, val_seen/ and scenes/.
@@ -335,9 +359,14 @@ pub struct TrainArgs {
     /// Epochs per whole LR cycle (low, high, low).
     #[arg(long, default_value_t = 4.0)]
     pub lr_cycle_epochs: f64,
-    /// Clip each parameter's gradient to this L2 norm (0 disables clipping).
-    #[arg(long, default_value_t = 1.0)]
+    /// Clip each parameter's gradient to this L2 norm; 0 (the default, as VLN-CE) does not
+    /// clip. Runs before 2026-12-22 clipped at 1.
+    #[arg(long, default_value_t = 0.0)]
     pub grad_clip: f32,
+    /// Adam's epsilon (VLN-CE's, torch's default: 1e-8; runs before 2026-12-22 used burn's
+    /// 1e-5).
+    #[arg(long, default_value_t = 1e-8)]
+    pub adam_eps: f32,
     /// DAgger rounds (paper: 3).
     #[arg(long, default_value_t = 3)]
     pub dagger_rounds: usize,
@@ -433,6 +462,11 @@ pub struct EvalArgs {
     /// blind agents.
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub batch: Option<usize>,
+    /// The timer control (a learned sasra only): its hybrid action decoder reads the
+    /// sinusoidal encoding of step 0 at every step instead of the step reached, so it has no
+    /// clock to stop by. Recorded in the evaluation's identity.
+    #[arg(long)]
+    pub hold_step_encoding: bool,
 }
 
 #[derive(Debug, Args)]

@@ -184,6 +184,8 @@ fn sasra(a: &DemoArgs, bench: &Path, split: &Path, scenes: &Path) -> Result<Aggr
             min_lr: 1e-4,
             max_lr: 3e-3,
             lr_cycle_epochs: 2.0,
+            // The tiny run's LR peaks at 3e-3: clipping (1 per parameter) keeps it stable.
+            grad_clip_norm: Some(1.0),
             dagger_rounds: 1,
             dagger_epochs: 1,
             dagger_episodes: Some(12),

@@ -14,7 +14,7 @@ use std::sync::Arc;
 pub const DEFAULT_BATCH: usize = 16;
 
 pub fn run(a: &EvalArgs) -> Result<()> {
-    let agent = agent(&a.agent, a.checkpoint.as_deref())?;
+    let agent = agent(&a.agent, a.checkpoint.as_deref(), a.hold_step_encoding)?;
     if let (Agent::Blind(kind), Some(_)) = (&agent, a.batch) {
         bail!(
             "--batch is for learned agents; --agent {} runs one episode per policy",
@@ -60,11 +60,17 @@ enum Agent {
 
 /// A built-in agent, or a learned one from its checkpoint (whose cameras are its model's:
 /// [`LearnedAgent::env_config`]).
-fn agent(name: &str, checkpoint: Option<&Path>) -> Result<Agent> {
+fn agent(name: &str, checkpoint: Option<&Path>, hold_step_encoding: bool) -> Result<Agent> {
     if let Ok(kind) = AgentKind::from_name(name) {
         if checkpoint.is_some() {
             bail!(
                 "--checkpoint is for learned agents; --agent {} takes none",
+                kind.name()
+            );
+        }
+        if hold_step_encoding {
+            bail!(
+                "--hold-step-encoding is for a learned sasra; --agent {} has no step encoding",
                 kind.name()
             );
         }
@@ -90,6 +96,11 @@ fn agent(name: &str, checkpoint: Option<&Path>) -> Result<Agent> {
             learned.config().kind.name()
         );
     }
+    let learned = if hold_step_encoding {
+        learned.with_step_encoding_held()?
+    } else {
+        learned
+    };
     Ok(Agent::Learned(Arc::new(learned)))
 }
 

@@ -16,7 +16,7 @@ use sasra_agent::LearnedAgent;
 use sasra_env::EnvConfig;
 use sasra_eval::{AgentKind, EpisodeLine, EPISODES_FILE};
 use sasra_experiments::plan::{self, Agent, Arm, Phase, ARMS};
-use sasra_experiments::report::{VAL_SEEN, VAL_UNSEEN, VAL_UNSEEN_SHUFFLED};
+use sasra_experiments::report::{VAL_SEEN, VAL_UNSEEN, VAL_UNSEEN_SHUFFLED, VAL_UNSEEN_STEP0};
 use sasra_experiments::{Results, Scale, ScaleConfig};
 use sasra_map::MapConfig;
 use sasra_model::ModelConfig;
@@ -35,6 +35,7 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
     let scale = match a.scale {
         ScaleArg::Smoke => Scale::Smoke,
         ScaleArg::Small => Scale::Small,
+        ScaleArg::Medium => Scale::Medium,
         ScaleArg::Paper => Scale::Paper,
     };
     let cfg = scale.config();
@@ -97,7 +98,7 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
     say!("{}", report.table2_md());
     say!("{}", report.comparisons_md());
     say!(
-        "wrote {}/{{table1.md,table2.md,comparisons.md,tables.csv,comparisons.csv,report.json}}, curves/ and figure4/ ({:.0} s)",
+        "wrote {}/{{table1.md,table2.md,comparisons.md,tables.csv,comparisons.csv,timer_control.csv,report.json}}, curves/ and figure4/ ({:.0} s)",
         x.out.display(),
         started.elapsed().as_secs_f64()
     );
@@ -220,6 +221,9 @@ impl Experiment {
     }
 
     fn split_file(&self, split: &str) -> PathBuf {
+        if split == VAL_UNSEEN_STEP0 {
+            return self.split_file(VAL_UNSEEN);
+        }
         let name = if split == VAL_UNSEEN_SHUFFLED {
             VAL_UNSEEN
         } else {
@@ -367,6 +371,9 @@ impl Experiment {
                 }
             }
             for &arm in &self.arms {
+                if !self.trains_at(arm, seed) {
+                    continue;
+                }
                 let phases: &[Phase] = if arm.dagger {
                     &[Phase::Tf, Phase::Dagger]
                 } else {
@@ -385,10 +392,24 @@ impl Experiment {
                         let split = VAL_UNSEEN_SHUFFLED;
                         out.push(Unit::Eval { agent, seed, split });
                     }
+                    if arm.key == "sasra" {
+                        let split = VAL_UNSEEN_STEP0;
+                        out.push(Unit::Eval { agent, seed, split });
+                    }
                 }
             }
         }
         out
+    }
+
+    /// Whether `arm` is trained at `seed` (the scale may train some arms at the first seed
+    /// only).
+    fn trains_at(&self, arm: &Arm, seed: u64) -> bool {
+        seed == self.seeds[0]
+            || self
+                .cfg
+                .multi_seed_arms
+                .is_none_or(|arms| arms.contains(&arm.key))
     }
 
     fn unit(&self, unit: &Unit) -> Result<()> {
@@ -412,9 +433,11 @@ impl Experiment {
             backbones: (self.pretrained && phase == Phase::Tf)
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
             shards: None,
+            // A DAgger run trains over its teacher-forcing run's trajectories and its own
+            // rounds (the paper's aggregated dataset), so it takes that run's round 0.
             store_from: match phase {
                 Phase::Tf => self.store_source(arm, seed)?,
-                Phase::Dagger => None,
+                Phase::Dagger => Some(self.run_dir(arm, Phase::Tf, seed)),
             },
             save_every: Some(std::time::Duration::from_secs(30 * 60)),
         };
@@ -484,8 +507,11 @@ impl Experiment {
             Agent::Learned { arm, phase } => {
                 let arm = plan::arm(arm).context("an arm of the plan")?;
                 let checkpoint = self.best(arm, phase, seed);
-                let learned = LearnedAgent::load(&checkpoint, &EnvConfig::default())
+                let mut learned = LearnedAgent::load(&checkpoint, &EnvConfig::default())
                     .with_context(|| format!("cannot load {}", checkpoint.display()))?;
+                if split == VAL_UNSEEN_STEP0 {
+                    learned = learned.with_step_encoding_held()?;
+                }
                 let learned = Arc::new(learned);
                 let env = learned.env_config().clone();
                 let opts = super::eval::options(
@@ -516,8 +542,21 @@ impl Experiment {
                 self.encoders_name()
             ),
             seeds: self.seeds.clone(),
-            evals: BTreeMap::new(),
+            ..Results::default()
         };
+        for split in [VAL_SEEN, VAL_UNSEEN] {
+            let file = self.split_file(split);
+            let data = sasra_data::read_dataset(&file)
+                .with_context(|| format!("cannot read the {split} evaluation episodes"))?;
+            let lengths = data.episodes.iter().filter_map(|e| {
+                let path = e.reference_path.as_deref()?;
+                Some((
+                    e.episode_id,
+                    sasra_experiments::report::reference_path_m(path),
+                ))
+            });
+            results.reference_path_m.insert(split, lengths.collect());
+        }
         let sasra = Agent::Learned {
             arm: "sasra",
             phase: Phase::Dagger,
@@ -528,10 +567,25 @@ impl Experiment {
             wanted.push((agent, VAL_UNSEEN));
         }
         wanted.push((sasra, VAL_UNSEEN_SHUFFLED));
+        for phase in [Phase::Tf, Phase::Dagger] {
+            let agent = Agent::Learned {
+                arm: "sasra",
+                phase,
+            };
+            wanted.push((agent, VAL_UNSEEN_STEP0));
+        }
         for (agent, split) in wanted {
+            // An arm the scale trains at the first seed only has that seed's evaluations.
+            let trained = |seed: u64| match agent {
+                Agent::Learned { arm, .. } => {
+                    plan::arm(arm).is_some_and(|a| self.trains_at(a, seed))
+                }
+                Agent::Random | Agent::Forward => true,
+            };
             let per_seed = self
                 .seeds
                 .iter()
+                .filter(|&&s| trained(s))
                 .map(|&s| self.episodes(agent, s, split))
                 .collect::<Result<Vec<_>>>()?;
             results.evals.insert((agent, split), per_seed);
@@ -544,6 +598,10 @@ impl Experiment {
         write(&self.out.join("comparisons.md"), &report.comparisons_md())?;
         write(&self.out.join("tables.csv"), &report.tables_csv())?;
         write(&self.out.join("comparisons.csv"), &report.comparisons_csv())?;
+        write(
+            &self.out.join("timer_control.csv"),
+            &report.timer_control_csv(),
+        )?;
         Ok(report)
     }
 
@@ -555,7 +613,7 @@ impl Experiment {
             .with_context(|| format!("cannot create {}", dir.display()))?;
         let (mut spl, mut ndtw, mut loss) = (Vec::new(), Vec::new(), Vec::new());
         for &seed in &self.seeds {
-            for arm in &ARMS {
+            for arm in ARMS.iter().filter(|a| self.trains_at(a, seed)) {
                 let name = if self.seeds.len() > 1 {
                     format!("{} s{seed}", arm.key)
                 } else {

@@ -17,7 +17,10 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         ModelConfig {
             map_position: MapPosition::from_name(&a.map_position)?,
             progress_monitor: a.progress_monitor,
-            ..model_config(&a.model, a.ablation.as_deref(), a.preset)?
+            ..prev_action(
+                model_config(&a.model, a.ablation.as_deref(), a.preset)?,
+                a.prev_action,
+            )?
         },
         a.backbone,
     );
@@ -34,6 +37,23 @@ pub fn run(a: &TrainArgs) -> Result<()> {
             "say what to train on: --bench <dir> (the protocol) or --split <dir> --scenes <dir> --iterations N (fixed iterations)"
         ),
     }
+}
+
+/// The config with `--prev-action`, refused for the models that always read it.
+fn prev_action(model: ModelConfig, asked: bool) -> Result<ModelConfig> {
+    if !asked {
+        return Ok(model);
+    }
+    if model.use_prev_action {
+        bail!(
+            "--prev-action is for seq2seq and seq2seq-sm (VLN-CE's SEQ2SEQ.use_prev_action); {} always reads the previous action",
+            model.kind.name()
+        );
+    }
+    Ok(ModelConfig {
+        use_prev_action: true,
+        ..model
+    })
 }
 
 /// The config with `--backbone`: resnet50 gives 2048 RGB channels (its last stage's width).
@@ -85,6 +105,7 @@ fn protocol(a: &TrainArgs, bench: &std::path::Path, model: ModelConfig) -> Resul
         max_lr: a.max_lr,
         lr_cycle_epochs: a.lr_cycle_epochs,
         grad_clip_norm: (a.grad_clip > 0.0).then_some(a.grad_clip),
+        adam_eps: a.adam_eps,
         dagger_rounds: a.dagger_rounds,
         dagger_beta: a.dagger_beta,
         dagger_epochs: a.dagger_epochs,
@@ -163,6 +184,7 @@ fn stage_name(s: Stage) -> String {
         Stage::Train { epoch, round: 0 } => format!("epoch {epoch} (teacher forcing)"),
         Stage::Train { epoch, round } => format!("epoch {epoch} (DAgger round {round})"),
         Stage::Validate { epoch } => format!("validate epoch {epoch}"),
+        Stage::CollectVal => "collect (the expert on the validation episodes)".into(),
     }
 }
 
@@ -172,6 +194,7 @@ fn stage_key(s: Stage) -> String {
         Stage::Collect { round } => format!("collect{round}"),
         Stage::Train { epoch, .. } => format!("train{epoch}"),
         Stage::Validate { epoch } => format!("validate{epoch}"),
+        Stage::CollectVal => "collectval".into(),
     }
 }
 
@@ -224,6 +247,8 @@ fn fixed_iterations(a: &TrainArgs, model: ModelConfig) -> Result<()> {
         model,
         trainer: TrainerConfig {
             lr: a.lr,
+            grad_clip_norm: (a.grad_clip > 0.0).then_some(a.grad_clip),
+            adam_eps: a.adam_eps,
             shards: a.shards.unwrap_or_else(sasra_model::train::default_shards),
             ..TrainerConfig::default()
         },
