@@ -6,7 +6,8 @@ mod common;
 
 use common::{refs, sasra, sasra_fails, temp_dir, tiny_bench};
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 fn protocol_args(bench: &str, out: &str, extra: &[&str]) -> Vec<String> {
     let mut v: Vec<String> = [
@@ -69,6 +70,28 @@ fn read(p: &Path) -> Vec<u8> {
 
 fn json(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&read(p)).unwrap()
+}
+
+/// The run `other` ended with the bytes of `run` (of `epochs` epochs): the weights and Adam's
+/// state it ends with, the best epoch's weights, its results and state, and every
+/// validation's episodes.
+fn assert_same_outputs(run: &Path, other: &Path, epochs: usize) {
+    for f in [
+        "best/checkpoint.safetensors",
+        "last/checkpoint.safetensors",
+        "last/optimizer.bpk",
+        "results.json",
+        "state.json",
+    ] {
+        assert!(
+            read(&run.join(f)) == read(&other.join(f)),
+            "{f} differs between the uninterrupted and the interrupted run"
+        );
+    }
+    for i in 0..epochs {
+        let f = format!("val/epoch_{i:03}/episodes.jsonl");
+        assert!(read(&run.join(&f)) == read(&other.join(&f)), "{f} differs");
+    }
 }
 
 #[test]
@@ -177,22 +200,7 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
     }
     sasra(&refs(&b));
     let other = dir.join("b");
-    for f in [
-        "best/checkpoint.safetensors",
-        "last/checkpoint.safetensors",
-        "last/optimizer.bpk",
-        "results.json",
-        "state.json",
-    ] {
-        assert!(
-            read(&run.join(f)) == read(&other.join(f)),
-            "{f} differs between the uninterrupted and the interrupted run"
-        );
-    }
-    for i in 0..epochs.len() {
-        let f = format!("val/epoch_{i:03}/episodes.jsonl");
-        assert!(read(&run.join(&f)) == read(&other.join(&f)), "{f} differs");
-    }
+    assert_same_outputs(&run, &other, epochs.len());
     // Both killed epochs went on from their second batch, and the epoch's line says so.
     let log = std::fs::read_to_string(other.join("log.jsonl")).unwrap();
     let lines: Vec<serde_json::Value> = log
@@ -235,6 +243,143 @@ fn the_whole_protocol_runs_and_a_killed_run_resumes_to_the_same_bytes() {
     let changed = protocol_args(&d("bench"), &d("a"), &["--shards", &other_count]);
     let err = sasra_fails(&refs(&changed));
     assert!(err.contains("shards") && err.contains("--shards"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Kill instants in seconds after a process starts, from a fixed seed: a 64-bit LCG (Knuth's
+/// MMIX constants), its top 53 bits scaled into `[lo, hi)`.
+struct KillClock {
+    state: u64,
+}
+
+impl KillClock {
+    fn next_s(&mut self, lo: f64, hi: f64) -> f64 {
+        self.state = self
+            .state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        lo + (hi - lo) * (self.state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Starts `sasra args` and SIGKILLs it `after` its start unless it ends first; returns its
+/// exit status when it ended by itself, its stderr going to `stderr`.
+fn run_or_kill(
+    args: &[String],
+    after: Duration,
+    stderr: &Path,
+) -> Option<std::process::ExitStatus> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sasra"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(stderr).unwrap())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + after;
+    while Instant::now() < deadline {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // `Child::kill` is SIGKILL on unix: no handler runs, no buffer is flushed.
+    child.kill().unwrap();
+    child.wait().unwrap();
+    None
+}
+
+/// The protocol SIGKILLed at instants nobody chose, not just at the named points right after a
+/// commit: wherever a kill lands (inside a redb transaction, half-way through writing a
+/// checkpoint, Adam's state, state.json or a validation's files, between a write and its
+/// rename), re-running the same command until it finishes ends with the bytes of a run never
+/// killed. Catches a commit that is not atomic (a torn state.json or checkpoint read back on
+/// resume), an output written in place rather than renamed over, a resume that redoes or
+/// skips a unit's side effects (a batch of trajectories stored twice, an epoch's data order or
+/// RNG not restored), and a partial checkpoint left behind and trusted.
+///
+/// The protocol is the tiny one of the test above cut to one teacher-forcing epoch, one
+/// DAgger round and one validation episode, so that every kind of unit is there and the test
+/// stays short. The kill instants come from a fixed seed, as fractions of the uninterrupted
+/// run's duration (so they spread over its units on a slow machine as on a fast one): each
+/// process is killed that long after it starts, until `KILLS` have been, and the last runs to
+/// the end. Where each kill lands depends on the machine; the bytes must not.
+#[test]
+fn a_run_killed_at_seeded_random_instants_resumes_to_the_same_bytes() {
+    const KILLS: usize = 8;
+    let dir = temp_dir("protocol-kill");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    tiny_bench(&dir.join("bench"), 0);
+    let small = |out: &str, extra: &[&str]| {
+        let mut args = protocol_args(&d("bench"), &d(out), extra);
+        for (flag, value) in [
+            ("--max-epochs", "1"),
+            ("--dagger-rounds", "1"),
+            ("--val-episodes", "1"),
+        ] {
+            let at = args.iter().position(|a| a == flag).unwrap();
+            args[at + 1] = value.into();
+        }
+        args
+    };
+    let started = Instant::now();
+    sasra(&refs(&small("a", &[])));
+    let whole_s = started.elapsed().as_secs_f64();
+    // Mid-epoch checkpoints after every iteration, so kills land in those too and resume
+    // inside an epoch.
+    let b = small("b", &["--save-every", "0"]);
+    let mut clock = KillClock { state: 0x5a5a_2024 };
+    let mut killed = 0;
+    let mut starts = 0;
+    let (status, stderr) = loop {
+        starts += 1;
+        let stderr = dir.join(format!("stderr-{starts}"));
+        // Up to a third of the whole run: past its longest unit (the validation).
+        let after = if killed < KILLS {
+            clock.next_s(0.2, (whole_s / 3.0).max(1.0))
+        } else {
+            3600.0
+        };
+        match run_or_kill(&b, Duration::from_secs_f64(after), &stderr) {
+            Some(status) => break (status, stderr),
+            None => killed += 1,
+        }
+    };
+    assert!(
+        status.success(),
+        "the resumed run failed after {killed} kills:\n{}",
+        std::fs::read_to_string(&stderr).unwrap_or_default()
+    );
+    assert!(killed > 0, "the run ended before the first kill");
+    let run = dir.join("a");
+    let epochs = json(&run.join("results.json"))["epochs"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert_same_outputs(&run, &dir.join("b"), epochs);
+    // Where the kills left the run, as each re-run found it (for whoever reads the output).
+    let log = std::fs::read_to_string(dir.join("b/log.jsonl")).unwrap();
+    let found: Vec<String> = log
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|l| l["event"] == "open")
+        .map(|l| {
+            let s = &l["state"];
+            let epochs = s["epochs"].as_array().map_or(0, Vec::len);
+            let batches = &s["partial"]["batches"];
+            format!(
+                "collected {} epochs {epochs} partial {batches}",
+                s["collected"]
+            )
+        })
+        .collect();
+    let torn = log
+        .lines()
+        .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_err())
+        .count();
+    eprintln!(
+        "{killed} kills over {starts} starts ({whole_s:.1} s uninterrupted); the re-runs \
+         found: {found:#?}; {torn} torn log lines"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -417,18 +562,43 @@ fn a_run_takes_the_trajectories_of_another_that_sees_the_same_observations() {
         err.contains("nowhere") && err.contains("no such file"),
         "{err}"
     );
-    // A DAgger run from a checkpoint has no teacher-forcing round to take: refused, not ignored.
-    let mut dagger = model(
-        "seq2seq",
-        "dg",
-        &["--from", &d("s2s/best/checkpoint.safetensors")],
-    );
-    let at = dagger.iter().position(|a| a == "--regime").unwrap();
-    dagger[at + 1] = "dagger".into();
-    dagger.extend(["--store-from".to_owned(), d("s2s")]);
-    let err = sasra_fails(&refs(&dagger));
+    // A DAgger run from a checkpoint takes its teacher-forcing run's trajectories as round 0
+    // and trains over them and its round (the paper's aggregated dataset): one round of 3
+    // episodes over 6 + 3 trajectories is 3 batches of 3; without --store-from, 1.
+    let dagger = |out: &str, extra: &[&str]| {
+        let mut v = model(
+            "seq2seq",
+            out,
+            &["--from", &d("s2s/best/checkpoint.safetensors")],
+        );
+        let at = v.iter().position(|a| a == "--regime").unwrap();
+        v[at + 1] = "dagger".into();
+        let at = v.iter().position(|a| a == "--dagger-rounds").unwrap();
+        v[at + 1] = "1".into();
+        v.extend(extra.iter().map(|s| (*s).to_owned()));
+        v
+    };
+    let iterations = |run: &str| -> Vec<u64> {
+        json(&dir.join(run).join("results.json"))["epochs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["iterations"].as_u64().unwrap())
+            .collect()
+    };
+    sasra(&refs(&dagger("dg", &["--store-from", &d("s2s")])));
+    assert_eq!(iterations("dg"), [3]);
+    let log = String::from_utf8(read(&dir.join("dg/log.jsonl"))).unwrap();
+    assert!(log.contains("\"event\":\"store_import\""), "{log}");
+    sasra(&refs(&dagger("dv", &[])));
+    assert_eq!(iterations("dv"), [1]);
+    // A source without this run's episodes is refused, counting them.
+    let mut other = dagger("dx", &["--store-from", &d("f")]);
+    let at = other.iter().position(|a| a == "--train-episodes").unwrap();
+    other[at + 1] = "6".into();
+    let err = sasra_fails(&refs(&other));
     assert!(
-        err.contains("store_from") && err.contains("DAgger rounds alone"),
+        err.contains("store_from") && err.contains("have no teacher-forcing trajectory"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -535,18 +705,8 @@ fn a_full_disk_is_an_error_and_the_run_resumes_once_space_is_freed() {
         "the disk filled only {} times: {failures:#?}",
         failures.len()
     );
-    for f in [
-        "best/checkpoint.safetensors",
-        "last/checkpoint.safetensors",
-        "last/optimizer.bpk",
-        "results.json",
-        "state.json",
-    ] {
-        assert!(
-            read(&dir.join("a").join(f)) == read(&dir.join("disk/run").join(f)),
-            "{f} differs between the run with room and the run that ran out of it"
-        );
-    }
+    // The run with room and the one that ran out of it.
+    assert_same_outputs(&dir.join("a"), &dir.join("disk/run"), 0);
     let log = std::fs::read_to_string(dir.join("disk/run/log.jsonl")).unwrap();
     for line in log.lines() {
         assert!(

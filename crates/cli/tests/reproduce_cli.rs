@@ -112,7 +112,7 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
             d["hi"].as_f64().unwrap(),
         );
         assert!(lo <= mean && mean <= hi, "{c}");
-        let v = c["verdict"].as_str().unwrap();
+        let v = c["interval_verdict"].as_str().unwrap();
         let want = if lo > 0.0 {
             "supports"
         } else if hi < 0.0 {
@@ -121,6 +121,13 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
             "cannot_tell"
         };
         assert_eq!(v, want, "{c}");
+        // The verdict a tool reads is never a support earned against the blind agents' level.
+        let blind = c["a_at_blind_level"] == true || c["b_at_blind_level"] == true;
+        if blind {
+            assert_eq!(c["verdict"], "blind_level", "{c}");
+        } else if v == "cannot_tell" {
+            assert_eq!(c["verdict"], "cannot_tell", "{c}");
+        }
     }
     let controls = report["report"]["controls"].as_array().unwrap();
     assert!(
