@@ -4,7 +4,8 @@
 //! cannot learn to take STOP where its expert does (the baselines at the small scale walked
 //! to the step cap) fails here.
 //!
-//! The baselines are tested at the quick preset, the size the medium scale trains them at:
+//! The baselines are tested at the quick preset, the size the medium scale trains them at
+//! (Seq2Seq-SM at tiny, where it fits as well and runs faster):
 //! at the tiny one (an 8-wide instruction state, 8-wide depth, 16-wide RGB, a 32-wide GRU)
 //! Seq2Seq without the previous action cannot fit the two episodes (loss 1.31 -> 0.37 in 300
 //! iterations, measured 2026-12-22), and with it fits the loss (0.31) but walks on past the
@@ -136,7 +137,9 @@ fn cma_memorises_two_episodes() {
 
 #[test]
 fn seq2seq_sm_memorises_two_episodes() {
-    memorise(ModelKind::Seq2SeqSm, Preset::Quick, 300, false);
+    // At tiny: the map's 400 tokens make the quick preset slow in the test profile, and
+    // with the map Seq2Seq fits two episodes at tiny too (measured: 1.43 -> 0.008 in 300).
+    memorise(ModelKind::Seq2SeqSm, Preset::Tiny, 300, false);
 }
 
 #[test]
