@@ -424,6 +424,27 @@ impl Results {
         Ok(out)
     }
 
+    /// `agent` on val_unseen against itself on `altered` (the same episodes under a changed
+    /// condition: shuffled instructions, a held clock), paired over the seeds both have.
+    fn altered(
+        &self,
+        agent: Agent,
+        altered: &'static str,
+        claim: String,
+        b: String,
+        metric: Metric,
+        rng_seed: u64,
+    ) -> Result<Comparison, String> {
+        let (x, y) = common_seeds(
+            self.values(agent, VAL_UNSEEN, metric)?,
+            self.values(agent, altered, metric)?,
+        );
+        Ok(
+            Comparison::new(claim, agent.key(), b, VAL_UNSEEN, metric.name())
+                .tested(&x, &y, rng_seed),
+        )
+    }
+
     fn controls(&self) -> Result<Vec<Comparison>, String> {
         let sasra = Agent::Learned {
             arm: "sasra",
@@ -432,19 +453,12 @@ impl Results {
         let mut out = Vec::new();
         if self.evals.contains_key(&(sasra, VAL_UNSEEN_SHUFFLED)) {
             for metric in [Metric::Sr, Metric::Spl] {
-                let (x, y) = common_seeds(
-                    self.values(sasra, VAL_UNSEEN, metric)?,
-                    self.values(sasra, VAL_UNSEEN_SHUFFLED, metric)?,
-                );
                 let claim = format!(
                     "SASRA (DAgger) follows its instructions: {} with its own instruction over another path's",
                     metric.name()
                 );
                 let b = format!("{} with shuffled instructions", sasra.key());
-                out.push(
-                    Comparison::new(claim, sasra.key(), b, VAL_UNSEEN, metric.name())
-                        .tested(&x, &y, 78),
-                );
+                out.push(self.altered(sasra, VAL_UNSEEN_SHUFFLED, claim, b, metric, 78)?);
             }
         }
         for phase in [Phase::Tf, Phase::Dagger] {
@@ -456,26 +470,14 @@ impl Results {
                 continue;
             }
             for metric in [Metric::Sr, Metric::Spl] {
-                let (x, y) = common_seeds(
-                    self.values(agent, VAL_UNSEEN, metric)?,
-                    self.values(agent, VAL_UNSEEN_STEP0, metric)?,
-                );
                 let claim = format!(
-                    "SASRA ({}) leans on its decoder's clock: {} with its step encoding over the same weights with it held at t = 0",
-                    match phase {
-                        Phase::Tf => "teacher forcing",
-                        Phase::Dagger => "DAgger",
-                    },
+                    "{} leans on its decoder's clock: {} with its step encoding over the same weights with it held at t = 0",
+                    agent.label(),
                     metric.name()
                 );
                 let b = format!("{} with its step encoding held at t = 0", agent.key());
-                out.push(
-                    Comparison::new(claim, agent.key(), b, VAL_UNSEEN, metric.name()).tested(
-                        &x,
-                        &y,
-                        79 + phase as u64,
-                    ),
-                );
+                let seed = 79 + phase as u64;
+                out.push(self.altered(agent, VAL_UNSEEN_STEP0, claim, b, metric, seed)?);
             }
         }
         let dir = Agent::Learned {

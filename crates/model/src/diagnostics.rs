@@ -85,14 +85,13 @@ impl Diagnostics {
 /// An episode that does not fit the model's config.
 pub fn teacher_forced(
     model: &Model,
-    episodes: &[&EpisodeData],
+    episodes: &[EpisodeData],
     batch: usize,
 ) -> Result<Diagnostics, ModelError> {
     let mut c = Counts::default();
     let device = model.device();
     for chunk in episodes.chunks(batch.max(1)) {
-        let owned: Vec<EpisodeData> = chunk.iter().map(|e| (*e).clone()).collect();
-        let b = EpisodeBatch::new(model.config(), &owned, &device)?;
+        let b = EpisodeBatch::new(model.config(), chunk, &device)?;
         let probs = tensor_to_vec(softmax(model.forward_episodes(&b), 2))?;
         let t = b.steps;
         for (i, e) in chunk.iter().enumerate() {

@@ -48,7 +48,7 @@ use crate::config::{check_same, BenchIdentity, ProtocolConfig, Regime, RunConfig
 use crate::early_stop::after_validation;
 use crate::error::io;
 use crate::record::Trajectory;
-use crate::store::FeatureStore;
+use crate::store::{FeatureStore, TrajKey};
 use crate::ProtocolError;
 
 /// The resolved configuration.
@@ -624,9 +624,7 @@ impl Run {
                 })
             })?;
         if dagger {
-            let here: std::collections::BTreeSet<(u32, u64)> =
-                self.store.keys()?.into_iter().collect();
-            let missing = keys.iter().filter(|k| !here.contains(k)).count();
+            let missing = self.missing_of_round(&self.store.keys()?.into_iter().collect(), 0);
             if missing > 0 {
                 return Err(ProtocolError::Options {
                     field: "store_from",
@@ -700,11 +698,7 @@ impl Run {
         // A dagger run's round 0 is imported whole (`--store-from`) or absent; an import cut
         // short must be finished before anything trains on it.
         if self.cfg.protocol.regime == Regime::Dagger && keys.iter().any(|k| k.0 == 0) {
-            let missing = self
-                .round_specs(0)
-                .into_iter()
-                .filter(|s| !keys.contains(&(0, s.episode_id)))
-                .count();
+            let missing = self.missing_of_round(&keys, 0);
             if missing > 0 && self.opts.store_from.is_none() {
                 return Err(ProtocolError::Store {
                     path: self.store.path().to_path_buf(),
@@ -716,11 +710,7 @@ impl Run {
         }
         let first = u32::from(self.opts.start_checkpoint.is_some());
         for round in first..self.state.collected {
-            let missing = self
-                .round_specs(round)
-                .into_iter()
-                .filter(|s| !keys.contains(&(round, s.episode_id)))
-                .count();
+            let missing = self.missing_of_round(&keys, round);
             if missing > 0 {
                 return Err(ProtocolError::Store {
                     path: self.store.path().to_path_buf(),
@@ -731,6 +721,14 @@ impl Run {
             }
         }
         Ok(())
+    }
+
+    /// How many of `round`'s episodes have no trajectory among `keys` (the store's).
+    fn missing_of_round(&self, keys: &std::collections::BTreeSet<TrajKey>, round: u32) -> usize {
+        self.round_specs(round)
+            .into_iter()
+            .filter(|s| !keys.contains(&(round, s.episode_id)))
+            .count()
     }
 
     /// Writes `state` as the commit point, points `best` and `last` at their checkpoints, writes
@@ -1262,8 +1260,8 @@ impl Run {
         let val = self.val_trajectories(progress)?;
         let batch = self.cfg.protocol.batch_size;
         let d = EpochDiagnostics {
-            train: teacher_forced(model, &train.iter().collect::<Vec<_>>(), batch)?,
-            val_seen: teacher_forced(model, &val.iter().collect::<Vec<_>>(), batch)?,
+            train: teacher_forced(model, &train, batch)?,
+            val_seen: teacher_forced(model, &val, batch)?,
         };
         let mut scalars = d.train.scalars("diag/train");
         scalars.extend(d.val_seen.scalars("diag/val_seen"));
