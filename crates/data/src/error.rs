@@ -117,6 +117,14 @@ pub enum DataError {
         /// Why it was refused.
         problem: String,
     },
+    /// A `--split` that is neither a split file nor a split directory holding one.
+    #[error("{}: {problem}", path.display())]
+    Split {
+        /// The path as given.
+        path: PathBuf,
+        /// What was expected.
+        problem: String,
+    },
 }
 
 fn in_field(field: &str) -> String {

@@ -27,8 +27,27 @@ const GZIP_LEVEL: u32 = 6;
 /// # Errors
 /// A [`DataError`] naming the file, and the episode and field where there is one.
 pub fn read_dataset(path: &Path) -> Result<Dataset, DataError> {
-    let root = read_json(path)?;
-    let top = top_object(path, &root, &["episodes", "instruction_vocab"])?;
+    dataset_from_json(path, &read_json(path)?)
+}
+
+/// A dataset from the JSON text of a `{split}.json` (not compressed), checked as
+/// [`read_dataset`] checks a file; `path` is the name errors give (where it will be written).
+///
+/// # Errors
+/// A [`DataError`] naming `path`, and the episode and field where there is one.
+pub fn parse_dataset(path: &Path, json: &str) -> Result<Dataset, DataError> {
+    let root: Value = serde_json::from_str(json).map_err(|e| {
+        shape(
+            path,
+            Location::TopLevel,
+            &format!("not JSON ({e}); expected a VLN-CE dataset object"),
+        )
+    })?;
+    dataset_from_json(path, &root)
+}
+
+fn dataset_from_json(path: &Path, root: &Value) -> Result<Dataset, DataError> {
+    let top = top_object(path, root, &["episodes", "instruction_vocab"])?;
     let instruction_vocab: Vocab = parse_at(path, Location::Vocab, &top["instruction_vocab"])?;
     let Value::Array(items) = &top["episodes"] else {
         return Err(shape(

@@ -23,9 +23,10 @@ pub use ground_truth::{
     ACTION_TURN_RIGHT,
 };
 pub use io::{
-    ground_truth_path, read_dataset, read_ground_truth, write_dataset, write_ground_truth,
+    ground_truth_path, parse_dataset, read_dataset, read_ground_truth, write_dataset,
+    write_ground_truth,
 };
-pub use scene::{resolve_scene, resolve_scene_existing};
+pub use scene::{resolve_scene, resolve_scene_existing, resolve_split};
 pub use stats::{split_stats, ActionStats, SplitStats, Summary};
 pub use validate::{validate, validate_ground_truth, MAX_COORDINATE_M};
 pub use vocab::{

@@ -75,9 +75,50 @@ pub fn resolve_scene_existing(scenes_dir: &Path, scene_id: &str) -> Result<PathB
     Ok(path)
 }
 
+/// The split file a user names: the file itself, or a split directory `.../{name}` holding
+/// `{name}.json.gz` (as the benchmark writes them, `val_unseen/val_unseen.json.gz`).
+///
+/// # Errors
+/// [`DataError::Split`] saying which of the two was expected.
+pub fn resolve_split(split: &Path) -> Result<PathBuf, DataError> {
+    let refuse = |problem: String| DataError::Split {
+        path: split.to_path_buf(),
+        problem,
+    };
+    if split.is_file() {
+        return Ok(split.to_path_buf());
+    }
+    if split.is_dir() {
+        if let Some(name) = split.file_name().and_then(|n| n.to_str()) {
+            let f = split.join(format!("{name}.json.gz"));
+            if f.is_file() {
+                return Ok(f);
+            }
+            return Err(refuse(format!("no {name}.json.gz in this split directory")));
+        }
+    }
+    Err(refuse("no such split file or directory".to_owned()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_split_is_its_file_or_the_directory_holding_its_namesake() {
+        let dir = tempfile::tempdir().unwrap();
+        let split = dir.path().join("val_seen");
+        std::fs::create_dir(&split).unwrap();
+        let err = resolve_split(&split).unwrap_err().to_string();
+        assert!(err.contains("no val_seen.json.gz in this split directory"), "{err}");
+        let file = split.join("val_seen.json.gz");
+        std::fs::write(&file, b"").unwrap();
+        assert_eq!(resolve_split(&split).unwrap(), file);
+        assert_eq!(resolve_split(&file).unwrap(), file);
+        let missing = dir.path().join("nowhere");
+        let err = resolve_split(&missing).unwrap_err().to_string();
+        assert!(err.contains("nowhere: no such split file or directory"), "{err}");
+    }
 
     #[test]
     fn ids_that_climb_out_or_are_absolute_are_refused() {

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 use sasra_data::{read_dataset, read_ground_truth, resolve_scene_existing, DataError};
-use sasra_data::{GroundTruth, GroundTruthMap};
+use sasra_data::{Dataset, GroundTruth, GroundTruthMap};
 use sasra_env::{rollout, Env, EnvConfig, EpisodeRecord, EpisodeSpec, SensorSet, World};
 use sasra_metrics::{
     aggregate, episode_metrics, Aggregate, EpisodeMetrics, EpisodeTrace, MetricsConfig,
@@ -103,6 +103,15 @@ pub(crate) fn open_journal(
 }
 
 pub(crate) fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
+    let (_, specs, gt, gt_path) = read_split(opts)?;
+    Ok((specs, gt, gt_path))
+}
+
+/// The split's file, its episodes as the environment runs them and its ground truth (with the
+/// ground truth's path), every episode checked to have a goal and a ground-truth entry.
+pub(crate) fn read_split(
+    opts: &EvalOptions,
+) -> Result<(Dataset, Vec<EpisodeSpec>, GroundTruthMap, PathBuf), EvalError> {
     let dataset = read_dataset(&opts.split_file)?;
     if dataset.episodes.is_empty() {
         return Err(EvalError::NoEpisodes {
@@ -128,7 +137,7 @@ pub(crate) fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
             path: gt_path,
         });
     }
-    Ok((specs, gt, gt_path))
+    Ok((dataset, specs, gt, gt_path))
 }
 
 /// Each scene the episodes need (`scene_id`s relative to `scenes_dir`), loaded once (in
@@ -155,7 +164,7 @@ pub fn load_worlds(
         .collect()
 }
 
-fn load_world(
+pub(crate) fn load_world(
     scene_id: &str,
     episode_id: u64,
     scenes_dir: &Path,

@@ -15,6 +15,7 @@ mod error;
 mod evaluate;
 mod output;
 mod resume;
+mod session;
 mod spec;
 
 pub use agents::{
@@ -30,4 +31,5 @@ pub use output::{
     PREDICTIONS_FILE, STATS_FILE,
 };
 pub use resume::{Fingerprint, CONFIG_FILE, PARTIAL_FILE};
+pub use session::{OpenSplit, SplitEpisode, StepOutcome, Stepper};
 pub use spec::episode_spec;

@@ -165,22 +165,7 @@ fn with_bar(
 /// A split given as its file or as its directory (`<dir>/val_unseen` holds
 /// `val_unseen.json.gz`).
 pub fn split_file(split: &Path) -> Result<PathBuf> {
-    if split.is_file() {
-        return Ok(split.to_path_buf());
-    }
-    if split.is_dir() {
-        if let Some(name) = split.file_name().and_then(|n| n.to_str()) {
-            let f = split.join(format!("{name}.json.gz"));
-            if f.is_file() {
-                return Ok(f);
-            }
-            bail!(
-                "{}: no {name}.json.gz in this split directory",
-                split.display()
-            );
-        }
-    }
-    bail!("{}: no such split file or directory", split.display())
+    Ok(sasra_data::resolve_split(split)?)
 }
 
 /// VLN-CE's metrics for each agent, one row per agent.
