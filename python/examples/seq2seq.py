@@ -10,8 +10,9 @@ encoders are two small CNNs trained with the rest (VLN-CE: a DD-PPO ResNet-50 on
 ImageNet ResNet-50 on RGB, both frozen), images are 64 px (VLN-CE: 256 depth, 224 RGB), the
 GRU is 128 wide (VLN-CE: 512). As in VLN-CE: an LSTM instruction encoder whose last state
 joins the visual features, a GRU state over them, a linear action head, cross-entropy with
-inflection weighting (coefficient 3.2) under teacher forcing, Adam at 2.5e-4, no previous
-action input (VLN-CE's ``use_prev_action`` default).
+inflection weighting (coefficient 3.2) under teacher forcing, Adam (at 1e-3 here, VLN-CE's
+2.5e-4 being meant for far more iterations), no previous action input (VLN-CE's
+``use_prev_action`` default).
 """
 
 import argparse
@@ -113,9 +114,8 @@ def inflection_weights(actions: torch.Tensor, coefficient: float = 3.2) -> torch
     return torch.where(changed, coefficient, 1.0)
 
 
-def train(model, episodes, epochs: int, batch: int, seed: int, log):
-    torch.manual_seed(seed)
-    opt = torch.optim.Adam(model.parameters(), lr=2.5e-4)
+def train(model, episodes, epochs: int, batch: int, lr: float, seed: int, log):
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
     rng = np.random.default_rng(seed)
     for epoch in range(epochs):
         order = rng.permutation(len(episodes))
@@ -186,6 +186,8 @@ def main():
     p.add_argument("--preset", default="tiny")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--batch", type=int, default=6)
+    p.add_argument("--lr", type=float, default=1e-3,
+                   help="Adam's learning rate (VLN-CE: 2.5e-4, for far more iterations)")
     p.add_argument("--envs", type=int, default=4)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
@@ -201,8 +203,9 @@ def main():
     episodes = collect(str(a.bench / "train"), scenes, a.envs)
     frames = sum(len(e["actions"]) for e in episodes)
     log(f"collected {len(episodes)} expert episodes ({frames} frames) through VectorEnv")
+    torch.manual_seed(a.seed)
     model = Seq2Seq(vocab)
-    train(model, episodes, a.epochs, a.batch, a.seed, log)
+    train(model, episodes, a.epochs, a.batch, a.lr, a.seed, log)
     results = {}
     for split in ["train", "val_seen", "val_unseen"]:
         stats = sasra.evaluate(

@@ -36,7 +36,8 @@ struct Slot {
 struct Stepped {
     obs: ObsData,
     done: bool,
-    metrics: EpisodeMetrics,
+    /// VLN-CE's `info`, when asked for.
+    metrics: Option<EpisodeMetrics>,
 }
 
 impl Slot {
@@ -62,11 +63,18 @@ impl Slot {
 
     /// One action; with `auto_reset` a finished episode is followed by the next one's reset,
     /// whose observations are returned with the finished episode's metrics (habitat's rule).
-    fn step(&mut self, action: Action, auto_reset: bool) -> PyResult<Stepped> {
+    ///
+    /// The metrics (nDTW over the whole path so far) are computed when the episode ends, and
+    /// at every step only if `every_step`.
+    fn step(&mut self, action: Action, auto_reset: bool, every_step: bool) -> PyResult<Stepped> {
         let stepper = self.stepper()?;
         stepper.step(action).map_err(sasra_err)?;
         let done = stepper.done();
-        let metrics = stepper.metrics().map_err(sasra_err)?;
+        let metrics = if every_step || done {
+            Some(stepper.metrics().map_err(sasra_err)?)
+        } else {
+            None
+        };
         let obs = if done && auto_reset {
             self.reset().map_err(sasra_err)?
         } else {
@@ -101,6 +109,11 @@ fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<'py,
         d.set_item(k, v)?;
     }
     Ok(d)
+}
+
+/// The metrics as `info`, `{}` where none were computed.
+fn info_dict<'py>(py: Python<'py>, m: Option<&EpisodeMetrics>) -> PyResult<Bound<'py, PyDict>> {
+    m.map_or_else(|| Ok(PyDict::new(py)), |m| metrics_dict(py, m))
 }
 
 /// An action as habitat takes it: an int 0..=3, a name (`"STOP"`, `"MOVE_FORWARD"`,
@@ -234,7 +247,7 @@ impl Env {
     ) -> PyResult<Bound<'py, PyDict>> {
         let a = self::action(action)?;
         let slot = &mut self.slot;
-        let stepped = py.detach(|| slot.step(a, false));
+        let stepped = py.detach(|| slot.step(a, false, false));
         stepped?.obs.into_dict(py)
     }
 
@@ -332,7 +345,10 @@ impl Env {
 /// `batched=True` one dict of stacked arrays, an array of rewards, one of dones and the list
 /// of infos. With `auto_reset_done` (habitat's default) a finished environment starts its next
 /// episode at once and returns that episode's first observations with the finished one's
-/// info; VLN-CE evaluates with it off, calling `reset_at`.
+/// info; VLN-CE evaluates with it off, calling `reset_at`. The info of a step is habitat's, every
+/// metric so far; nDTW over the whole path costs tens of microseconds a step, so
+/// `info_every_step=False` computes it only at an episode's end (the steps before give `{}`),
+/// which is all VLN-CE's trainers read.
 #[pyclass(module = "sasra")]
 #[derive(Debug)]
 pub struct VectorEnv {
@@ -341,6 +357,7 @@ pub struct VectorEnv {
     active: Vec<usize>,
     auto_reset_done: bool,
     batched: bool,
+    info_every_step: bool,
 }
 
 impl VectorEnv {
@@ -368,7 +385,7 @@ impl VectorEnv {
 #[pymethods]
 impl VectorEnv {
     #[new]
-    #[pyo3(signature = (split, scenes, num_envs, *, gt=None, config=None, sensors=None, auto_reset_done=true, batched=false))]
+    #[pyo3(signature = (split, scenes, num_envs, *, gt=None, config=None, sensors=None, auto_reset_done=true, batched=false, info_every_step=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -380,6 +397,7 @@ impl VectorEnv {
         sensors: Option<Vec<String>>,
         auto_reset_done: bool,
         batched: bool,
+        info_every_step: bool,
     ) -> PyResult<VectorEnv> {
         let cfg = env_config(config, sensors)?;
         let sensors = cfg.sensors;
@@ -404,6 +422,7 @@ impl VectorEnv {
             active: (0..num_envs).collect(),
             auto_reset_done,
             batched,
+            info_every_step,
         })
     }
 
@@ -466,7 +485,7 @@ impl VectorEnv {
                 self.active.len()
             )));
         }
-        let auto = self.auto_reset_done;
+        let (auto, every) = (self.auto_reset_done, self.info_every_step);
         let mut by_slot: Vec<Option<Action>> = vec![None; self.slots.len()];
         for (&s, &a) in self.active.iter().zip(&actions) {
             by_slot[s] = Some(a);
@@ -477,7 +496,7 @@ impl VectorEnv {
                 .par_iter_mut()
                 .zip(by_slot)
                 .filter_map(|(slot, a)| a.map(|a| (slot, a)))
-                .map(|(slot, a)| slot.step(a, auto))
+                .map(|(slot, a)| slot.step(a, auto, every))
                 .collect::<Vec<PyResult<Stepped>>>()
         });
         let stepped = stepped.into_iter().collect::<PyResult<Vec<_>>>()?;
@@ -495,7 +514,8 @@ impl VectorEnv {
         let a = self::action(action)?;
         let auto = self.auto_reset_done;
         let slot = &mut self.slots[s];
-        let stepped = py.detach(|| slot.step(a, auto))?;
+        let every = self.info_every_step;
+        let stepped = py.detach(|| slot.step(a, auto, every))?;
         Ok(step_tuple(py, stepped)?.into_any())
     }
 
@@ -602,7 +622,7 @@ impl VectorEnv {
         }
         let infos = stepped
             .iter()
-            .map(|s| metrics_dict(py, &s.metrics))
+            .map(|s| info_dict(py, s.metrics.as_ref()))
             .collect::<PyResult<Vec<_>>>()?;
         let dones: Vec<bool> = stepped.iter().map(|s| s.done).collect();
         let obs: Vec<ObsData> = stepped.into_iter().map(|s| s.obs).collect();
@@ -619,7 +639,7 @@ impl VectorEnv {
 
 /// habitat's `(observations, reward, done, info)` of one environment.
 fn step_tuple(py: Python<'_>, s: Stepped) -> PyResult<Bound<'_, PyTuple>> {
-    let info = metrics_dict(py, &s.metrics)?;
+    let info = info_dict(py, s.metrics.as_ref())?;
     PyTuple::new(
         py,
         [

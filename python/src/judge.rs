@@ -71,6 +71,7 @@ fn options(
         env,
         metrics: MetricsConfig::default(),
         render_all: false,
+        shard: None,
     })
 }
 

@@ -174,6 +174,12 @@ def test_auto_reset_returns_the_next_episodes_first_observations(bench):
     assert ids[0] != ids[1]
     assert not vec.episode_over()[0]
 
+    quiet = sasra.VectorEnv(s, scenes, 1, sensors=[], info_every_step=False)
+    quiet.reset()
+    assert quiet.step([1])[0][3] == {}
+    _, _, done, info = quiet.step([0])[0]
+    assert done and info["steps_taken"] == 2.0 and set(info) == set(sasra.METRIC_KEYS)
+
 
 def test_gymnasium_checker_passes(bench):
     from gymnasium.utils.env_checker import check_env

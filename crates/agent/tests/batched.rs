@@ -71,6 +71,7 @@ fn options(agent: &Arc<LearnedAgent>, split: &Path, scenes: &Path, out: &Path) -
         out_dir: out.to_path_buf(),
         metrics: MetricsConfig::default(),
         render_all: false,
+        shard: None,
     }
 }
 

@@ -58,6 +58,7 @@ fn eval(checkpoint: &Path, split: &Path, scenes: &Path, out: &Path) -> sasra_met
         out_dir: out.to_path_buf(),
         metrics: MetricsConfig::default(),
         render_all: false,
+        shard: None,
     };
     evaluate(&opts, &|_, _| {}).unwrap()
 }

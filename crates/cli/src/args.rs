@@ -426,27 +426,31 @@ pub enum ModelPresetArg {
 
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra eval --agent oracle --split bench/val_unseen --scenes bench/scenes --out runs/oracle\n  sasra eval --agent sasra --checkpoint runs/sasra/checkpoint.safetensors --split bench/val_unseen --scenes bench/scenes --out runs/sasra/eval --batch 16"
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_help = "Example:\n  sasra data gen --preset tiny --seed 0 --out bench\n  sasra eval --agent oracle --split bench/val_unseen --scenes bench/scenes --out runs/oracle\n  sasra eval --agent sasra --checkpoint runs/sasra/checkpoint.safetensors --split bench/val_unseen --scenes bench/scenes --out runs/sasra/eval --batch 16\n\nOn a cluster, one part per job (a Slurm array: tools/slurm_eval.sh), then one merge:\n  sasra eval --agent forward --split bench/val_unseen --scenes bench/scenes --out runs/fwd/part-$SLURM_ARRAY_TASK_ID --shard $SLURM_ARRAY_TASK_ID/8\n  sasra eval merge runs/fwd/part-* --out runs/fwd"
 )]
 pub struct EvalArgs {
+    #[command(subcommand)]
+    pub command: Option<EvalCommand>,
     /// The agent: random, forward (VLN-CE's hand-crafted agent), oracle (the expert), or a
     /// trained model (sasra, seq2seq, cma, seq2seq-sm, cma-sm) with --checkpoint.
-    #[arg(long)]
-    pub agent: String,
+    #[arg(long, required = true)]
+    pub agent: Option<String>,
     /// The trained model's `checkpoint.safetensors` (with config.json and
     /// backbones.safetensors beside it), for a learned --agent.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
     /// A split directory (holding `<name>.json.gz` and `<name>_gt.json.gz`) or its
     /// `{split}.json.gz`.
-    #[arg(long)]
-    pub split: PathBuf,
+    #[arg(long, required = true)]
+    pub split: Option<PathBuf>,
     /// The directory that episode `scene_id`s are relative to.
-    #[arg(long)]
-    pub scenes: PathBuf,
+    #[arg(long, required = true)]
+    pub scenes: Option<PathBuf>,
     /// Directory for the results (and the journal a stopped run resumes from).
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(long, required = true)]
+    pub out: Option<PathBuf>,
     /// Seed of the random agents (per episode, with the episode id).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -467,6 +471,31 @@ pub struct EvalArgs {
     /// clock to stop by. Recorded in the evaluation's identity.
     #[arg(long)]
     pub hold_step_encoding: bool,
+    /// Evaluate only part K of N (0 <= K < N) of the split, for a cluster's job array: the
+    /// split's episodes in file order (a learned agent's waves of --batch, whole), unit u in
+    /// part u mod N. Each part resumes on its own; `sasra eval merge` joins the parts into the
+    /// files one unsharded run writes, byte for byte.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<sasra_eval::Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum EvalCommand {
+    /// Join the parts of an evaluation run with --shard K/N into the stats.json,
+    /// episodes.jsonl and predictions.json of an unsharded run (byte for byte). Refuses a part
+    /// of another evaluation (agent, split, seed, options, part count), a part given twice, a
+    /// missing or unfinished part, naming it.
+    Merge(EvalMergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct EvalMergeArgs {
+    /// The parts' output directories (every K of one N).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Where the merged results go.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]

@@ -110,14 +110,20 @@ mod tests {
         let split = dir.path().join("val_seen");
         std::fs::create_dir(&split).unwrap();
         let err = resolve_split(&split).unwrap_err().to_string();
-        assert!(err.contains("no val_seen.json.gz in this split directory"), "{err}");
+        assert!(
+            err.contains("no val_seen.json.gz in this split directory"),
+            "{err}"
+        );
         let file = split.join("val_seen.json.gz");
         std::fs::write(&file, b"").unwrap();
         assert_eq!(resolve_split(&split).unwrap(), file);
         assert_eq!(resolve_split(&file).unwrap(), file);
         let missing = dir.path().join("nowhere");
         let err = resolve_split(&missing).unwrap_err().to_string();
-        assert!(err.contains("nowhere: no such split file or directory"), "{err}");
+        assert!(
+            err.contains("nowhere: no such split file or directory"),
+            "{err}"
+        );
     }
 
     #[test]

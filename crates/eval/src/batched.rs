@@ -40,10 +40,18 @@ pub fn evaluate_batched(
         return Err(EvalError::BatchSize { batch: batch_size });
     }
     let (specs, gt, gt_file) = load_split(opts)?;
+    // A part of a sharded run holds whole waves (see crate::Shard).
+    let mine: Vec<&[EpisodeSpec]> = specs
+        .chunks(batch_size)
+        .enumerate()
+        .filter(|(w, _)| opts.shard.is_none_or(|s| s.holds(*w)))
+        .map(|(_, wave)| wave)
+        .collect();
+    let specs: Vec<EpisodeSpec> = mine.iter().flat_map(|w| w.iter().cloned()).collect();
     let identity = batch_identity(agent.identity(), batch_size);
     let (mut done, journal) = open_journal(opts, &specs, gt_file, identity)?;
-    let waves: Vec<&[EpisodeSpec]> = specs
-        .chunks(batch_size)
+    let waves: Vec<&[EpisodeSpec]> = mine
+        .into_iter()
         .filter(|wave| wave.iter().any(|s| !done.contains_key(&s.episode_id)))
         .collect();
     let needed: Vec<&EpisodeSpec> = waves.iter().flat_map(|wave| wave.iter()).collect();

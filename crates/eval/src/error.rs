@@ -83,6 +83,9 @@ pub enum EvalError {
         line: usize,
         problem: String,
     },
+    /// A part of a sharded evaluation that cannot be merged with the others.
+    #[error("merging {}: {problem}", part.display())]
+    Merge { part: PathBuf, problem: String },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

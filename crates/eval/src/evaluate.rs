@@ -39,6 +39,8 @@ pub struct EvalOptions {
     /// Render every sensor even for a blind agent (the results do not change; only the time
     /// does), to measure evaluation with rendering on.
     pub render_all: bool,
+    /// Evaluate only this part of the split (see [`crate::Shard`]); `None` for all of it.
+    pub shard: Option<crate::Shard>,
 }
 
 /// Runs `opts.agent` on every episode of the split and writes the results into
@@ -55,6 +57,15 @@ pub fn evaluate(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Aggregate, EvalError> {
     let (specs, gt, gt_file) = load_split(opts)?;
+    let specs: Vec<EpisodeSpec> = match opts.shard {
+        None => specs,
+        Some(shard) => specs
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| shard.holds(*i))
+            .map(|(_, s)| s)
+            .collect(),
+    };
     let (mut done, journal) = open_journal(opts, &specs, gt_file, opts.agent.identity())?;
     let pending: Vec<&EpisodeSpec> = specs
         .iter()
@@ -95,6 +106,7 @@ pub(crate) fn open_journal(
         seed: opts.seed,
         env: opts.env.clone(),
         metrics: opts.metrics,
+        shard: opts.shard,
     };
     let (mut done, journal) = resume::open(&opts.out_dir, &fp)?;
     let in_split: BTreeSet<u64> = specs.iter().map(|s| s.episode_id).collect();
@@ -259,14 +271,42 @@ pub(crate) fn finish(
     opts: &EvalOptions,
     done: BTreeMap<u64, Finished>,
 ) -> Result<Aggregate, EvalError> {
+    finish_into(&opts.split_file, &opts.out_dir, done)
+}
+
+/// [`finish`] into `out_dir`, for the episodes of `split_file` in `done`.
+pub(crate) fn finish_into(
+    split_file: &Path,
+    out_dir: &Path,
+    done: BTreeMap<u64, Finished>,
+) -> Result<Aggregate, EvalError> {
     let ordered: Vec<_> = done
         .into_values()
         .map(|f| (f.episode, f.predictions))
         .collect();
     let metrics: Vec<_> = ordered.iter().map(|(line, _)| line.metrics).collect();
     let stats = aggregate(&metrics).map_err(|_| EvalError::NoEpisodes {
-        path: opts.split_file.clone(),
+        path: split_file.to_path_buf(),
     })?;
-    write_finals(&opts.out_dir, &stats, &ordered)?;
+    write_finals(out_dir, &stats, &ordered)?;
     Ok(stats)
+}
+
+/// The episode ids of the split `fp` was run on, after checking the file is the one it read.
+pub(crate) fn read_split_ids(fp: &Fingerprint) -> Result<BTreeSet<u64>, EvalError> {
+    let digest = resume::file_digest(&fp.split_file)?;
+    if !fp.split_fnv1a.is_empty() && digest != fp.split_fnv1a {
+        return Err(EvalError::Merge {
+            part: fp.split_file.clone(),
+            problem: format!(
+                "the split changed since the parts ran (content {digest}, the parts read {})",
+                fp.split_fnv1a
+            ),
+        });
+    }
+    Ok(read_dataset(&fp.split_file)?
+        .episodes
+        .iter()
+        .map(|e| e.episode_id)
+        .collect())
 }

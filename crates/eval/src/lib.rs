@@ -16,6 +16,7 @@ mod evaluate;
 mod output;
 mod resume;
 mod session;
+mod shard;
 mod spec;
 
 pub use agents::{
@@ -32,4 +33,5 @@ pub use output::{
 };
 pub use resume::{Fingerprint, CONFIG_FILE, PARTIAL_FILE};
 pub use session::{OpenSplit, SplitEpisode, StepOutcome, Stepper};
+pub use shard::{merge, Shard};
 pub use spec::episode_spec;

@@ -13,7 +13,7 @@ use sasra_env::EnvConfig;
 use sasra_metrics::MetricsConfig;
 
 use crate::output::{write_atomic, EpisodeLine, PredictionStep};
-use crate::EvalError;
+use crate::{EvalError, Shard};
 
 /// The journal of finished episodes, in the order they finished.
 pub const PARTIAL_FILE: &str = "episodes.partial.jsonl";
@@ -43,6 +43,10 @@ pub struct Fingerprint {
     pub env: EnvConfig,
     /// How the metrics were computed.
     pub metrics: MetricsConfig,
+    /// The part of the split this run evaluates (`--shard K/N`); absent for the whole split,
+    /// so an unsharded run's file reads as before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
 }
 
 /// One journal line: the episode's results and its predictions.
@@ -120,7 +124,7 @@ fn describe(fp: &Fingerprint) -> String {
 }
 
 /// The options that differ, as the stored run had them and as this run asks.
-fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
+pub(crate) fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
     let mut was = Vec::new();
     let mut now = Vec::new();
     let mut differ = |same: bool, a: String, b: String| {
@@ -176,7 +180,26 @@ fn differences(stored: &Fingerprint, fp: &Fingerprint) -> (String, String) {
         format!("metrics config {:?}", stored.metrics),
         format!("metrics config {:?}", fp.metrics),
     );
+    let part = |s: Option<Shard>| s.map_or("the whole split".to_owned(), |s| format!("part {s}"));
+    differ(stored.shard == fp.shard, part(stored.shard), part(fp.shard));
     (was.join(", "), now.join(", "))
+}
+
+/// Writes `out_dir`'s `eval_config.json` (`fp`) and its journal holding `done` in episode
+/// order: the directory then resumes as a run of `fp` that finished all of `done`.
+pub(crate) fn write_whole(
+    out_dir: &Path,
+    fp: &Fingerprint,
+    done: &BTreeMap<u64, Finished>,
+) -> Result<(), EvalError> {
+    std::fs::create_dir_all(out_dir).map_err(EvalError::io(out_dir))?;
+    let json = serde_json::to_vec_pretty(fp).expect("in-memory JSON serialisation");
+    write_atomic(&out_dir.join(CONFIG_FILE), &json)?;
+    let mut kept = Vec::new();
+    for f in done.values() {
+        kept.extend(line_bytes(f));
+    }
+    write_atomic(&out_dir.join(PARTIAL_FILE), &kept)
 }
 
 /// FNV-1a (64-bit) of a file's bytes as 16 hex digits: which file content a run read. (The

@@ -40,7 +40,17 @@ pub struct OpenSplit {
     metrics: MetricsConfig,
     episodes: Vec<SplitEpisode>,
     gt: GroundTruthMap,
-    worlds: Mutex<BTreeMap<String, Arc<World>>>,
+    /// One slot per scene asked for, filled by the first load that succeeds.
+    worlds: Mutex<BTreeMap<String, Arc<WorldSlot>>>,
+}
+
+/// A scene's world once loaded; locked while it loads.
+type WorldSlot = Mutex<Option<Arc<World>>>;
+
+/// `m` locked; a panic while it was held cannot leave these maps or slots half-written (each
+/// is one insert or one assignment).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl OpenSplit {
@@ -67,6 +77,7 @@ impl OpenSplit {
             env: env.clone(),
             metrics,
             render_all: false,
+            shard: None,
         };
         let (raw, specs, gt, gt_file) = read_split(&opts)?;
         let episodes = specs
@@ -108,32 +119,29 @@ impl OpenSplit {
         &self.metrics
     }
 
-    /// The world of `episode`'s scene, loaded on first use and kept.
+    /// The world of `episode`'s scene, loaded on first use and kept. Environments that ask
+    /// for a scene being loaded wait for that load rather than repeat it.
     ///
     /// # Errors
-    /// [`EvalError::Scene`] naming the scene and the episode, as `evaluate` gives it.
+    /// [`EvalError::Scene`] naming the scene and the episode, as `evaluate` gives it; a failed
+    /// load is tried again on the next call.
     pub fn world(&self, episode: &EpisodeSpec) -> Result<Arc<World>, EvalError> {
-        if let Some(w) = self.lock_worlds().get(&episode.scene_id) {
+        let entry = {
+            let mut worlds = lock(&self.worlds);
+            Arc::clone(worlds.entry(episode.scene_id.clone()).or_default())
+        };
+        let mut world = lock(&entry);
+        if let Some(w) = world.as_ref() {
             return Ok(Arc::clone(w));
         }
-        // Loaded outside the lock: two environments asking for one new scene at once both
-        // build it and the first one in is kept, which costs time, never correctness.
-        let world = Arc::new(load_world(
+        let loaded = Arc::new(load_world(
             &episode.scene_id,
             episode.episode_id,
             &self.scenes_dir,
             &self.env,
         )?);
-        let mut worlds = self.lock_worlds();
-        let kept = worlds
-            .entry(episode.scene_id.clone())
-            .or_insert_with(|| Arc::clone(&world));
-        Ok(Arc::clone(kept))
-    }
-
-    fn lock_worlds(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, Arc<World>>> {
-        // A panic while the lock was held cannot leave the map half-written (one insert).
-        self.worlds.lock().unwrap_or_else(|e| e.into_inner())
+        *world = Some(Arc::clone(&loaded));
+        Ok(loaded)
     }
 
     fn ground_truth(&self, episode_id: u64) -> Result<&GroundTruth, EvalError> {

@@ -1188,6 +1188,7 @@ impl Run {
             out_dir,
             metrics: MetricsConfig::default(),
             render_all: false,
+            shard: None,
         };
         let started = Instant::now();
         let stage = Stage::Validate { epoch };

@@ -1,6 +1,6 @@
 //! `sasra eval`: an agent over a split, scored exactly as VLN-CE scores.
 
-use crate::args::EvalArgs;
+use crate::args::{EvalArgs, EvalCommand, EvalMergeArgs};
 use anyhow::{bail, Context, Result};
 use sasra_agent::LearnedAgent;
 use sasra_env::EnvConfig;
@@ -14,40 +14,56 @@ use std::sync::Arc;
 pub const DEFAULT_BATCH: usize = 16;
 
 pub fn run(a: &EvalArgs) -> Result<()> {
-    let agent = agent(&a.agent, a.checkpoint.as_deref(), a.hold_step_encoding)?;
+    if let Some(EvalCommand::Merge(m)) = &a.command {
+        return merge(m);
+    }
+    // clap requires these unless a subcommand is given (`subcommand_negates_reqs`).
+    let (Some(agent_name), Some(split), Some(scenes), Some(out)) =
+        (a.agent.as_deref(), &a.split, &a.scenes, &a.out)
+    else {
+        bail!("sasra eval needs --agent, --split, --scenes and --out");
+    };
+    let agent = agent(agent_name, a.checkpoint.as_deref(), a.hold_step_encoding)?;
     if let (Agent::Blind(kind), Some(_)) = (&agent, a.batch) {
         bail!(
             "--batch is for learned agents; --agent {} runs one episode per policy",
             kind.name()
         );
     }
-    let split_file = split_file(&a.split)?;
+    let split_file = split_file(split)?;
     let stats = match agent {
         Agent::Blind(kind) => {
-            let env = EnvConfig::default();
-            run_agent(
-                Arc::new(kind),
-                env,
-                &split_file,
-                &a.scenes,
-                &a.out,
-                a.seed,
-                a.render,
-            )?
+            let opts = EvalOptions {
+                render_all: a.render,
+                shard: a.shard,
+                ..options(
+                    Arc::new(kind),
+                    EnvConfig::default(),
+                    &split_file,
+                    scenes,
+                    out,
+                    a.seed,
+                )
+            };
+            with_bar(|progress| Ok(evaluate(&opts, progress)?))?
         }
         Agent::Learned(learned) => {
             let env = learned.env_config().clone();
-            let opts = options(learned.clone(), env, &split_file, &a.scenes, &a.out, a.seed);
+            let opts = options(learned.clone(), env, &split_file, scenes, out, a.seed);
             let opts = EvalOptions {
                 render_all: a.render,
+                shard: a.shard,
                 ..opts
             };
             run_batched(&opts, learned, a.batch.unwrap_or(DEFAULT_BATCH))?
         }
     };
-    say!("{}", table(&[(a.agent.as_str(), &stats)]));
+    if let Some(shard) = a.shard {
+        say!("part {shard} of the split; join the parts with `sasra eval merge`");
+    }
+    say!("{}", table(&[(agent_name, &stats)]));
     for f in ["stats.json", "episodes.jsonl", "predictions.json"] {
-        say!("wrote {}", a.out.join(f).display());
+        say!("wrote {}", out.join(f).display());
     }
     Ok(())
 }
@@ -123,7 +139,18 @@ pub(crate) fn options(
         env,
         metrics: MetricsConfig::default(),
         render_all: false,
+        shard: None,
     }
+}
+
+/// `sasra eval merge`: the parts of a sharded evaluation joined into one.
+fn merge(m: &EvalMergeArgs) -> Result<()> {
+    let stats = sasra_eval::merge(&m.parts, &m.out)?;
+    say!("{}", table(&[("merged", &stats)]));
+    for f in ["stats.json", "episodes.jsonl", "predictions.json"] {
+        say!("wrote {}", m.out.join(f).display());
+    }
+    Ok(())
 }
 
 /// Evaluates one agent with a progress bar, one episode per policy.

@@ -43,6 +43,7 @@ impl Fixture {
             env: EnvConfig::default(),
             metrics: MetricsConfig::default(),
             render_all: false,
+            shard: None,
         }
     }
 
