@@ -5,7 +5,8 @@
 1. Rust: ``sasra eval --agent forward --render`` (every camera rendering at 224/256 px though
    the agent is blind; episodes in parallel on all cores) and without ``--render``.
 2. Python: ``sasra.VectorEnv(n)`` replaying each episode's actions from the Rust run's
-   ``episodes.jsonl``, with every sensor, and with none.
+   ``episodes.jsonl``, with every sensor (infos every step, and only at episodes' ends), and
+   with none.
 3. The boundary: one ``sasra.Env`` stepped with no sensor, its scene loaded, in microseconds.
 
 Both runs include loading the scenes.
@@ -47,10 +48,10 @@ def rust(binary: str, split: Path, scenes: Path, out: Path, render: bool) -> flo
     return time.perf_counter() - t
 
 
-def python(split: Path, scenes: Path, n: int, actions: dict, sensors) -> float:
+def python(split: Path, scenes: Path, n: int, actions: dict, sensors, every=True) -> float:
     """Wall seconds for ``VectorEnv(n)`` to run every episode of the split once, replaying
     ``actions[episode_id]`` (auto-reset on, each environment through its own episodes)."""
-    envs = sasra.VectorEnv(str(split), str(scenes), n, sensors=sensors)
+    envs = sasra.VectorEnv(str(split), str(scenes), n, sensors=sensors, info_every_step=every)
     left = list(envs.number_of_episodes)
     t = time.perf_counter()
     envs.reset()
@@ -101,6 +102,7 @@ def main():
     actions = {l["episode_id"]: l["actions"] for l in lines}
     steps = sum(len(v) for v in actions.values())
     py_render = python(split, scenes, a.envs, actions, None)
+    py_render_end = python(split, scenes, a.envs, actions, None, every=False)
     py_blind = python(split, scenes, a.envs, actions, [])
     report = {
         "episodes": len(lines),
@@ -110,6 +112,9 @@ def main():
         "rust_render_steps_per_s": steps / rust_render,
         "python_render_steps_per_s": steps / py_render,
         "python_over_rust_render": rust_render / py_render,
+        # infos only at an episode's end (info_every_step=False), all VLN-CE's trainers read
+        "python_render_info_at_end_steps_per_s": steps / py_render_end,
+        "python_info_at_end_over_rust_render": rust_render / py_render_end,
         "rust_blind_steps_per_s": steps / rust_blind,
         "python_blind_steps_per_s": steps / py_blind,
         "env_step_no_sensors_us": boundary_us(split, scenes),

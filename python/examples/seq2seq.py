@@ -184,7 +184,7 @@ def main():
     p.add_argument("--bench", type=Path, required=True, help="benchmark directory (made if absent)")
     p.add_argument("--out", type=Path, required=True, help="where the evaluations go")
     p.add_argument("--preset", default="tiny")
-    p.add_argument("--epochs", type=int, default=30)
+    p.add_argument("--epochs", type=int, default=25)
     p.add_argument("--batch", type=int, default=6)
     p.add_argument("--lr", type=float, default=1e-3,
                    help="Adam's learning rate (VLN-CE: 2.5e-4, for far more iterations)")
