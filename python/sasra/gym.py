@@ -79,7 +79,7 @@ class VLNEnv(gymnasium.Env):
             config=config,
             sensors=None if sensors is None else list(sensors),
         )
-        self._max_steps = int((config or {}).get("max_steps", 500))
+        self._indices = [e.index for e in self._env.episodes]
         self.observation_space = observation_space(config, sensors)
         self.action_space = spaces.Discrete(4)
         self.render_mode = render_mode
@@ -99,8 +99,7 @@ class VLNEnv(gymnasium.Env):
         super().reset(seed=seed)
         index = (options or {}).get("episode_index")
         if index is None:
-            index = int(self.np_random.integers(self._env.number_of_episodes))
-            index = self._env.episodes[index].index
+            index = self._indices[int(self.np_random.integers(len(self._indices)))]
         obs = self._env.reset(episode_index=int(index))
         self._last = obs
         info = self._env.get_metrics()
