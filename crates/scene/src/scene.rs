@@ -14,6 +14,9 @@ pub struct Scene {
     pub source: PathBuf,
     pub mesh: Mesh,
     pub house: Option<House>,
+    /// What loading left out of the file (see [`crate::io::import_with_warnings`]), for the
+    /// caller to show; empty for a house.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {
@@ -23,6 +26,7 @@ impl Scene {
             source: source.into(),
             mesh: house.mesh(),
             house: Some(house),
+            warnings: Vec::new(),
         }
     }
 
@@ -59,11 +63,15 @@ impl Scene {
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("json") => house_up(Scene::load_house(path, path)),
-            Some("glb") | Some("gltf") | Some("obj") | Some("ply") => Ok(Scene {
-                source: path.to_path_buf(),
-                mesh: crate::io::import(path)?.with_up(up),
-                house: None,
-            }),
+            Some("glb") | Some("gltf") | Some("obj") | Some("ply") => {
+                let (mesh, warnings) = crate::io::import_with_warnings(path)?;
+                Ok(Scene {
+                    source: path.to_path_buf(),
+                    mesh: mesh.with_up(up),
+                    house: None,
+                    warnings,
+                })
+            }
             _ => Err(SceneError::UnsupportedFormat {
                 path: path.to_path_buf(),
             }),

@@ -103,16 +103,57 @@ fn accessors_and_views_out_of_range() {
 }
 
 #[test]
-fn modes_other_than_triangles() {
+fn points_and_lines_are_skipped_and_counted_and_a_file_of_only_lines_has_no_triangles() {
     let path = exported("lines.gltf");
     edit_json(&path, |doc| {
-        doc["meshes"][0]["primitives"][0]["mode"] = 1.into()
+        let mut lines = doc["meshes"][0]["primitives"][0].clone();
+        lines["mode"] = 1.into();
+        let mut points = lines.clone();
+        points["mode"] = 0.into();
+        let prims = doc["meshes"][0]["primitives"].as_array_mut().unwrap();
+        prims.extend([lines.clone(), lines, points]);
+    });
+    let (mesh, warnings) = io::import_with_warnings(&path).unwrap();
+    assert_eq!(mesh, boxes());
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(
+        warnings[0].ends_with("skipped 2 primitives of mode LINES (only triangles are surfaces)"),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings[1].contains("skipped 1 primitive of mode POINTS"),
+        "{warnings:?}"
+    );
+
+    let only = exported("only-lines.gltf");
+    edit_json(&only, |doc| {
+        doc["meshes"][0]["primitives"][0]["mode"] = 3.into()
+    });
+    assert!(import_error(&only).ends_with("no triangles"));
+}
+
+#[test]
+fn an_unknown_required_extension_is_refused_by_name() {
+    let path = exported("draco.gltf");
+    edit_json(&path, |doc| {
+        doc["extensionsUsed"] =
+            serde_json::json!(["KHR_draco_mesh_compression", "KHR_materials_unlit"]);
+        doc["extensionsRequired"] =
+            serde_json::json!(["KHR_draco_mesh_compression", "KHR_materials_unlit"]);
     });
     let message = import_error(&path);
     assert!(
-        message.contains("primitive 0: mode Lines is not supported"),
+        message.contains(
+            "requires the glTF extension KHR_draco_mesh_compression, which sasra does not read"
+        ),
         "{message}"
     );
+    let shading = exported("unlit.gltf");
+    edit_json(&shading, |doc| {
+        doc["extensionsUsed"] = serde_json::json!(["KHR_materials_unlit"]);
+        doc["extensionsRequired"] = serde_json::json!(["KHR_materials_unlit"]);
+    });
+    assert_eq!(io::import(&shading).unwrap(), boxes());
 }
 
 #[test]

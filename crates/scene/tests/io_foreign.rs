@@ -204,6 +204,51 @@ fn edited_gltf(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf
 }
 
 #[test]
+fn gltf_strips_and_fans_become_triangles_wound_as_the_spec_says() {
+    // Four vertices: a strip gives (0 1 2) and (2 1 3); a fan (1 2 0) and (2 3 0), glTF's
+    // order for fans (v[i+1], v[i+2], v[0]).
+    let positions = [
+        0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0,
+    ];
+    let bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
+    let quad = |mode: u32| {
+        let path = edited_gltf(&format!("mode-{mode}"), |doc| {
+            doc["buffers"] = serde_json::json!([{ "byteLength": bytes.len(), "uri": "quad.bin" }]);
+            doc["bufferViews"] = serde_json::json!([{ "buffer": 0, "byteLength": bytes.len() }]);
+            doc["accessors"] = serde_json::json!([{
+                "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
+            }]);
+            doc["meshes"][0]["primitives"] = serde_json::json!([{
+                "attributes": { "POSITION": 0 }, "mode": mode,
+            }]);
+        });
+        std::fs::write(path.with_file_name("quad.bin"), &bytes).unwrap();
+        path
+    };
+    let corners = |mode| -> Vec<[[f32; 3]; 3]> {
+        io::import(&quad(mode))
+            .unwrap()
+            .triangles
+            .iter()
+            .map(|t| t.v.map(|p| p.to_array()))
+            .collect()
+    };
+    let p = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ];
+    assert_eq!(corners(5), vec![[p[0], p[1], p[2]], [p[2], p[1], p[3]]]);
+    assert_eq!(corners(6), vec![[p[1], p[2], p[0]], [p[2], p[3], p[0]]]);
+    // The strip's swapped odd triangle keeps the +z normal of its counter-clockwise first.
+    for t in io::import(&quad(5)).unwrap().triangles {
+        assert!(t.normal().z > 0.0, "{t:?}");
+    }
+}
+
+#[test]
 fn gltf_node_transforms_are_applied() {
     let path = edited_gltf("transform", |doc| {
         doc["nodes"] = serde_json::json!([

@@ -37,8 +37,12 @@ pub fn run(cli: Cli) -> Result<()> {
 /// Loads a scene given on the command line (a mesh file with `--up`'s axis up), naming it in
 /// the error.
 pub fn load_scene(path: &Path, up: crate::args::UpArg) -> Result<Scene> {
-    Scene::load_with_up(path, up.axis())
-        .with_context(|| format!("cannot load scene {}", path.display()))
+    let scene = Scene::load_with_up(path, up.axis())
+        .with_context(|| format!("cannot load scene {}", path.display()))?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
 }
 
 /// Parses `N` comma-separated finite numbers given to `--flag`.

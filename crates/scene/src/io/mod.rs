@@ -51,13 +51,19 @@ impl Format {
 /// A file without triangles, or with a position that is not finite, is an error: no later stage
 /// can use it.
 pub fn import(path: &Path) -> Result<Mesh, SceneError> {
-    let mesh = match Format::of(path)? {
+    import_with_warnings(path).map(|(mesh, _)| mesh)
+}
+
+/// [`import`], with what was left out of the file on the way: one line per kind (a glTF's
+/// point and line primitives, which have no surface), for the caller to show.
+pub fn import_with_warnings(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
+    let (mesh, warnings) = match Format::of(path)? {
         Format::Glb | Format::Gltf => gltf::read(path)?,
-        Format::Obj => obj::read(path)?,
-        Format::Ply => ply::read(path)?,
+        Format::Obj => (obj::read(path)?, Vec::new()),
+        Format::Ply => (ply::read(path)?, Vec::new()),
     };
     check(&mesh, path)?;
-    Ok(mesh)
+    Ok((mesh, warnings))
 }
 
 /// Writes a labelled mesh to a `.glb`, `.gltf`, `.obj` (with a `.mtl` beside it) or `.ply` file,

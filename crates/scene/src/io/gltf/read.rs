@@ -10,29 +10,90 @@ use ::gltf::{Document, Gltf, Node, Primitive};
 use glam::{Mat4, Vec3};
 use std::path::Path;
 
-pub(crate) fn read(path: &Path) -> Result<Mesh, SceneError> {
+/// The mesh of a glTF file, and a warning per kind of primitive that was skipped (points and
+/// lines carry no surface to see or walk on).
+pub(crate) fn read(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
     let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
     let mut gltf = parse(&bytes).map_err(|m| SceneError::invalid(path, m))?;
     let buffers = load_buffers(&mut gltf, path)?;
     let placed = placed_meshes(&gltf.document).map_err(|m| SceneError::invalid(path, m))?;
     let mut mesh = Mesh::new();
+    let mut skipped: std::collections::BTreeMap<String, usize> = Default::default();
     for (m, world_from_mesh) in placed {
         for prim in m.primitives() {
-            read_primitive(&prim, world_from_mesh, &buffers, &mut mesh).map_err(|e| {
-                let name = m.name().map(|n| format!(" ({n:?})")).unwrap_or_default();
-                let at = format!("mesh {}{name}, primitive {}", m.index(), prim.index());
-                SceneError::invalid(path, format!("{at}: {e}"))
-            })?;
+            let read =
+                read_primitive(&prim, world_from_mesh, &buffers, &mut mesh).map_err(|e| {
+                    let name = m.name().map(|n| format!(" ({n:?})")).unwrap_or_default();
+                    let at = format!("mesh {}{name}, primitive {}", m.index(), prim.index());
+                    SceneError::invalid(path, format!("{at}: {e}"))
+                })?;
+            if let Read::Skipped(mode) = read {
+                *skipped.entry(mode).or_default() += 1;
+            }
         }
     }
-    Ok(mesh)
+    let warnings = skipped
+        .into_iter()
+        .map(|(mode, n)| {
+            format!(
+                "{}: skipped {n} primitive{} of mode {mode} (only triangles are surfaces)",
+                path.display(),
+                if n == 1 { "" } else { "s" }
+            )
+        })
+        .collect();
+    Ok((mesh, warnings))
 }
 
+/// Extensions a file may require and still have its surfaces read right: they change shading
+/// only, and the reader takes a material's colour factor and nothing else.
+const READABLE_REQUIRED: [&str; 2] = ["KHR_materials_unlit", "KHR_texture_transform"];
+
+/// A file that requires an extension we do not read cannot be read correctly (compressed
+/// geometry, say): refuse it, naming the extension.
+fn check_required_extensions(required: &[String]) -> Result<(), String> {
+    let unknown: Vec<&str> = required
+        .iter()
+        .map(String::as_str)
+        .filter(|e| !READABLE_REQUIRED.contains(e))
+        .collect();
+    if unknown.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "requires the glTF extension{} {}, which sasra does not read (it reads core glTF 2.0, {})",
+        if unknown.len() == 1 { "" } else { "s" },
+        unknown.join(", "),
+        READABLE_REQUIRED.join(" and ")
+    ))
+}
+
+/// What became of one primitive.
+enum Read {
+    Triangles,
+    /// Points or lines, by the mode's name.
+    Skipped(String),
+}
+
+/// The file parsed and validated. Required extensions are checked first, by name: `gltf`'s own
+/// validation refuses every one its features do not enable, even those that change shading only.
 fn parse(bytes: &[u8]) -> Result<Gltf, String> {
     if bytes.starts_with(b"glTF") {
         check_glb_header(bytes)?;
     }
-    Gltf::from_slice(bytes).map_err(|e| format!("not a valid glTF file: {e}"))
+    let invalid = |e: ::gltf::Error| format!("not a valid glTF file: {e}");
+    let raw = Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    let mut root = raw.document.into_json();
+    check_required_extensions(&root.extensions_required)?;
+    root.extensions_required
+        .retain(|e| !READABLE_REQUIRED.contains(&e.as_str()));
+    root.extensions_used
+        .retain(|e| !READABLE_REQUIRED.contains(&e.as_str()));
+    let document = Document::from_json(root).map_err(invalid)?;
+    Ok(Gltf {
+        document,
+        blob: raw.blob,
+    })
 }
 
 /// `gltf` 1.4 subtracts the header size from the declared length before checking it, which
@@ -307,12 +368,6 @@ fn corners(prim: &Primitive, n: usize, buffers: &[Vec<u8>]) -> Result<Vec<usize>
                 .collect::<Result<_, _>>()?
         }
     };
-    if !corners.len().is_multiple_of(3) {
-        return Err(format!(
-            "{} vertices do not make whole triangles",
-            corners.len()
-        ));
-    }
     Ok(corners)
 }
 
@@ -321,15 +376,16 @@ fn read_primitive(
     world_from_mesh: Mat4,
     buffers: &[Vec<u8>],
     mesh: &mut Mesh,
-) -> Result<(), String> {
-    if prim.mode() != Mode::Triangles {
-        return Err(format!(
-            "mode {:?} is not supported; only TRIANGLES is",
-            prim.mode()
-        ));
+) -> Result<Read, String> {
+    let mode = prim.mode();
+    if matches!(
+        mode,
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+    ) {
+        return Ok(Read::Skipped(format!("{mode:?}").to_uppercase()));
     }
     let vertices = Vertices::read(prim, buffers)?;
-    let corners = corners(prim, vertices.positions.len(), buffers)?;
+    let corners = triangle_corners(mode, corners(prim, vertices.positions.len(), buffers)?)?;
     let fallback = Fallback::of(prim);
     // A mirroring transform turns counter-clockwise faces clockwise; swap two corners back.
     let mirrored = world_from_mesh.determinant() < 0.0;
@@ -350,7 +406,35 @@ fn read_primitive(
         }
         mesh.triangles.push(label(v, face[0], &vertices, &fallback));
     }
-    Ok(())
+    Ok(Read::Triangles)
+}
+
+/// The corners of `mode`'s faces as a list of triangles (three corners each), wound as glTF
+/// says: a strip's odd triangles swap their first two corners, a fan turns about its first
+/// vertex. A degenerate strip or fan triangle (a repeated index) is kept: it has no area, and
+/// no ray hits it.
+fn triangle_corners(mode: Mode, corners: Vec<usize>) -> Result<Vec<usize>, String> {
+    match mode {
+        Mode::Triangles if corners.len().is_multiple_of(3) => Ok(corners),
+        Mode::Triangles => Err(format!(
+            "{} vertices do not make whole triangles",
+            corners.len()
+        )),
+        Mode::TriangleStrip => Ok((2..corners.len())
+            .flat_map(|i| {
+                let (a, b, c) = (corners[i - 2], corners[i - 1], corners[i]);
+                if i % 2 == 0 {
+                    [a, b, c]
+                } else {
+                    [b, a, c]
+                }
+            })
+            .collect()),
+        Mode::TriangleFan => Ok((2..corners.len())
+            .flat_map(|i| [corners[i - 1], corners[i], corners[0]])
+            .collect()),
+        other => Err(format!("mode {other:?} has no triangles")),
+    }
 }
 
 /// A face labelled by its first corner `k`, with the fallbacks the module docs give.
