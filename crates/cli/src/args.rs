@@ -629,7 +629,20 @@ pub enum SceneCommand {
         /// The mesh file's up axis: y, or z for a z-up mesh (raw Matterport).
         #[arg(long, value_enum, default_value_t = UpArg::Y)]
         up: UpArg,
+        /// Write Habitat's Matterport3D layout instead of one file: --out is the scan
+        /// directory `<dir>/<scan>`, which gets `<scan>.glb` and `<scan>_semantic.ply` (z-up,
+        /// as Matterport's; the PLY's faces carry object ids only) and `<scan>.house` (what
+        /// each object is). No `.navmesh`: that needs Recast.
+        #[arg(long, value_enum)]
+        layout: Option<LayoutArg>,
     },
+}
+
+/// A dataset's file layout for `sasra scene export --layout`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LayoutArg {
+    /// Habitat's Matterport3D scan: glb, semantic PLY and .house, z-up.
+    Mp3d,
 }
 
 #[derive(Debug, Args)]

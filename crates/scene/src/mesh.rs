@@ -64,6 +64,22 @@ impl UpAxis {
             UpAxis::Z => Vec3::new(point.x, point.z, -point.y),
         }
     }
+
+    /// The inverse of [`UpAxis::to_y_up`]: a y-up point in this axis' frame (Habitat's MP3D
+    /// turn undone, for writing files in Matterport's z-up frame).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use sasra_scene::UpAxis;
+    /// let p = Vec3::new(1.0, 2.0, 3.0);
+    /// assert_eq!(UpAxis::Z.to_y_up(UpAxis::Z.from_y_up(p)), p);
+    /// ```
+    pub fn from_y_up(self, point: Vec3) -> Vec3 {
+        match self {
+            UpAxis::Y => point,
+            UpAxis::Z => Vec3::new(point.x, -point.z, point.y),
+        }
+    }
 }
 
 /// Which faces of a box to emit: a face hidden against a neighbour is better left out.
@@ -94,6 +110,16 @@ impl Mesh {
         if up != UpAxis::Y {
             for t in &mut self.triangles {
                 t.v = t.v.map(|p| up.to_y_up(p));
+            }
+        }
+        self
+    }
+
+    /// The y-up mesh turned into `up`'s frame (the inverse of [`Mesh::with_up`]).
+    pub fn to_up(mut self, up: UpAxis) -> Mesh {
+        if up != UpAxis::Y {
+            for t in &mut self.triangles {
+                t.v = t.v.map(|p| up.from_y_up(p));
             }
         }
         self

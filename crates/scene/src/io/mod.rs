@@ -13,6 +13,7 @@
 mod base64;
 mod gltf;
 mod label;
+pub mod mp3d;
 mod obj;
 mod ply;
 
@@ -60,9 +61,26 @@ pub fn import_with_warnings(path: &Path) -> Result<(Mesh, Vec<String>), SceneErr
     let (mesh, warnings) = match Format::of(path)? {
         Format::Glb | Format::Gltf => gltf::read(path)?,
         Format::Obj => (obj::read(path)?, Vec::new()),
-        Format::Ply => (ply::read(path)?, Vec::new()),
+        Format::Ply => semantic_ply(path)?,
     };
     check(&mesh, path)?;
+    Ok((mesh, warnings))
+}
+
+/// A PLY; Habitat's `{scan}_semantic.ply` with its `{scan}.house` beside it takes its classes
+/// from the house (see [`mp3d`]).
+fn semantic_ply(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
+    let mut mesh = ply::read(path)?;
+    let mut warnings = Vec::new();
+    match mp3d::house_beside(path) {
+        Some(house) if house.is_file() => mp3d::House::read(&house)?.label(&mut mesh),
+        Some(house) => warnings.push(format!(
+            "{}: no {} beside it, so its faces have no class (void)",
+            path.display(),
+            house.display()
+        )),
+        None => {}
+    }
     Ok((mesh, warnings))
 }
 

@@ -27,6 +27,16 @@ use crate::{write_atomic, Mesh, SceneError};
 use std::path::Path;
 
 pub(crate) fn write(mesh: &Mesh, path: &Path) -> Result<(), SceneError> {
+    write_faces(mesh, path, true)
+}
+
+/// Habitat's `{scan}_semantic.ply`: the same vertices, faces with `object_id` alone (the
+/// instance), the header habitat-sim's `Mp3dInstanceMeshData::saveSemMeshPLY` writes.
+pub(crate) fn write_object_ids(mesh: &Mesh, path: &Path) -> Result<(), SceneError> {
+    write_faces(mesh, path, false)
+}
+
+fn write_faces(mesh: &Mesh, path: &Path, with_class: bool) -> Result<(), SceneError> {
     let corners = mesh.len() * 3;
     if i32::try_from(corners).is_err() {
         return Err(SceneError::invalid(
@@ -37,7 +47,7 @@ pub(crate) fn write(mesh: &Mesh, path: &Path) -> Result<(), SceneError> {
             ),
         ));
     }
-    let mut out = header(mesh).into_bytes();
+    let mut out = header(mesh, with_class).into_bytes();
     out.reserve(corners * 15 + mesh.len() * 18);
     for t in &mesh.triangles {
         for p in t.v {
@@ -62,17 +72,27 @@ pub(crate) fn write(mesh: &Mesh, path: &Path) -> Result<(), SceneError> {
             out.extend_from_slice(&((3 * i + k) as i32).to_le_bytes());
         }
         out.extend_from_slice(&instance.to_le_bytes());
-        out.push(t.class.0);
+        if with_class {
+            out.push(t.class.0);
+        }
     }
     write_atomic(path, &out)
 }
 
-fn header(mesh: &Mesh) -> String {
+fn header(mesh: &Mesh, with_class: bool) -> String {
+    let (comment, class) = if with_class {
+        (
+            "comment generator sasra\n\
+             comment face object_id: instance id; face category_id: mpcat40 class id (0 = void)\n",
+            "property uchar category_id\n",
+        )
+    } else {
+        ("", "")
+    };
     format!(
         "ply\n\
          format binary_little_endian 1.0\n\
-         comment generator sasra\n\
-         comment face object_id: instance id; face category_id: mpcat40 class id (0 = void)\n\
+         {comment}\
          element vertex {}\n\
          property float x\n\
          property float y\n\
@@ -83,7 +103,7 @@ fn header(mesh: &Mesh) -> String {
          element face {}\n\
          property list uchar int vertex_indices\n\
          property int object_id\n\
-         property uchar category_id\n\
+         {class}\
          end_header\n",
         mesh.len() * 3,
         mesh.len()
