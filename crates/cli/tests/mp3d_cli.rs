@@ -55,3 +55,73 @@ fn a_house_exported_as_an_mp3d_scan_renders_the_same_images() {
         );
     }
 }
+
+/// The tiny benchmark's val_unseen run on its houses exported as Matterport scans: episodes
+/// whose `scene_id` is `mp3d/{scan}/{scan}.glb`, as R2R-CE's are, resolve under `--scenes`,
+/// load in Habitat's frame, and the oracle reaches every goal.
+#[test]
+fn episodes_on_mp3d_scans_run_in_habitats_frame() {
+    let dir = temp_dir("mp3d-bench");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    common::tiny_bench(&dir.join("bench"), 5);
+    let split_file = dir.join("bench/val_unseen/val_unseen.json.gz");
+    let mut dataset = sasra_data::read_dataset(&split_file).unwrap();
+    let mut scans = std::collections::BTreeMap::new();
+    for ep in &mut dataset.episodes {
+        // house_<seed>/house.json -> mp3d/house_<seed>/house_<seed>.glb
+        let house = ep.scene_id.split('/').next().unwrap().to_owned();
+        scans.insert(house.clone(), ());
+        ep.scene_id = format!("mp3d/{house}/{house}.glb");
+    }
+    for house in scans.keys() {
+        sasra(&[
+            "scene",
+            "export",
+            &d(&format!("bench/scenes/{house}")),
+            "--out",
+            &d(&format!("scans/mp3d/{house}")),
+            "--layout",
+            "mp3d",
+        ]);
+    }
+    let split = dir.join("mp3d_unseen");
+    std::fs::create_dir_all(&split).unwrap();
+    sasra_data::write_dataset(&dataset, &split.join("mp3d_unseen.json.gz")).unwrap();
+    std::fs::copy(
+        dir.join("bench/val_unseen/val_unseen_gt.json.gz"),
+        split.join("mp3d_unseen_gt.json.gz"),
+    )
+    .unwrap();
+    for (split, scenes, out) in [
+        ("mp3d_unseen", "scans", "eval-mp3d"),
+        ("bench/val_unseen", "bench/scenes", "eval-house"),
+    ] {
+        sasra(&[
+            "eval",
+            "--agent",
+            "oracle",
+            "--split",
+            &d(split),
+            "--scenes",
+            &d(scenes),
+            "--out",
+            &d(out),
+        ]);
+    }
+    let stats = |out: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.join(out).join("stats.json")).unwrap()).unwrap()
+    };
+    let (mp3d, house) = (stats("eval-mp3d"), stats("eval-house"));
+    assert_eq!(mp3d["success"], 1.0, "{mp3d}");
+    assert_eq!(mp3d["num_episodes"], house["num_episodes"]);
+    // The scan's navigable space comes from its triangles, the house's from its solids: the
+    // expert's walks differ by a few cells at most.
+    let (a, b) = (
+        mp3d["path_length"].as_f64().unwrap(),
+        house["path_length"].as_f64().unwrap(),
+    );
+    assert!(
+        (a - b).abs() < 0.05 * b,
+        "path length {a} on the scans, {b} on the houses"
+    );
+}

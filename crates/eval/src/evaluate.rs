@@ -191,7 +191,7 @@ pub(crate) fn load_world(
         DataError::Scene { problem, .. } => fail(problem),
         other => fail(other.to_string()),
     })?;
-    let scene = Scene::load(&path).map_err(|e| fail(e.to_string()))?;
+    let scene = Scene::load_dataset(&path).map_err(|e| fail(e.to_string()))?;
     World::build(scene, env).map_err(|e| fail(format!("no navigable space: {e}")))
 }
 

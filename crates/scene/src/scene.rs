@@ -78,6 +78,48 @@ impl Scene {
         }
     }
 
+    /// A scene file of a dataset (an episode's `scene_id` resolved under `--scenes`), read with
+    /// habitat-sim's default frame for its name: a `.glb` or `.gltf` stage is Matterport's,
+    /// z up (Habitat's stage default, gravity -z), turned to y up; a generated house and any
+    /// other mesh file are y up. For a Matterport scan (`{scan}.glb` with `{scan}_semantic.ply`
+    /// and `{scan}.house` beside it) the mesh is the semantic PLY, classed by the house: the
+    /// glb's textures are not read, and the PLY has the same faces with the scan's colours
+    /// and the objects' classes (a warning says so).
+    ///
+    /// # Errors
+    /// As [`Scene::load`].
+    pub fn load_dataset(path: &Path) -> Result<Scene, SceneError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("glb") | Some("gltf")) || path.is_dir() {
+            return Scene::load(path);
+        }
+        let semantic = path.file_stem().and_then(|s| s.to_str()).map(|stem| {
+            // HM3D names its stage `{scene}.basis.glb`; Matterport's is `{scan}.glb`.
+            path.with_file_name(format!("{stem}_semantic.ply"))
+        });
+        if let Some(ply) = semantic.filter(|p| p.is_file()) {
+            let house = crate::io::mp3d::house_beside(&ply).filter(|h| h.is_file());
+            if house.is_some() {
+                let mut scene = Scene::load_with_up(&ply, UpAxis::Z)?;
+                scene.warnings.insert(
+                    0,
+                    format!(
+                        "{}: its textures are not read; the mesh is {} (the scan's colours, the \
+                         .house's classes)",
+                        path.display(),
+                        ply.display()
+                    ),
+                );
+                scene.source = path.to_path_buf();
+                return Ok(scene);
+            }
+        }
+        Scene::load_with_up(path, UpAxis::Z)
+    }
+
     fn load_house(file: &Path, source: &Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(file).map_err(|e| SceneError::io(file, e))?;
         let house: House = serde_json::from_str(&text)
