@@ -589,6 +589,23 @@ pub enum DataCommand {
         /// The file to write (written atomically).
         output: PathBuf,
     },
+    /// Check a split against the scenes it names before using it: every episode's start, goal
+    /// and reference points on the navigable space (within 5 cm, and within 0.5 m of its
+    /// floor, Habitat's rule), our geodesic distance beside the file's, and the expert walked
+    /// to the goal. Runs as far as the scenes present allow and names each missing scan with
+    /// how many episodes need it. Prints a table of what fails and why; exits 1 if anything
+    /// does. Works on the real R2R-CE files with Habitat's `data/scene_datasets` as --scenes.
+    Check {
+        /// A split directory or its `{split}.json.gz`.
+        #[arg(long)]
+        split: PathBuf,
+        /// The directory the episodes' `scene_id`s are relative to.
+        #[arg(long)]
+        scenes: PathBuf,
+        /// Also write every episode's findings as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
 }
 
 #[derive(Debug, Args)]

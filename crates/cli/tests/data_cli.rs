@@ -134,3 +134,83 @@ fn shuffle_writes_a_split_whose_instructions_come_from_other_paths() {
     assert!(out.contains("forward"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_of_the_real_val_unseen_names_every_missing_scan() {
+    let f = real("val_unseen", "");
+    let dir = temp_dir("check-real");
+    let scenes = dir.join("scene_datasets");
+    std::fs::create_dir_all(&scenes).unwrap();
+    let err = sasra_fails(&[
+        "data",
+        "check",
+        "--split",
+        f.to_str().unwrap(),
+        "--scenes",
+        scenes.to_str().unwrap(),
+        "--json",
+        dir.join("report.json").to_str().unwrap(),
+    ]);
+    assert!(err.contains("does not pass its checks"), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["episodes"], 1839);
+    assert_eq!(report["checked"], 0);
+    let missing = report["missing_scenes"].as_object().unwrap();
+    // The 11 val_unseen scans, each with its episodes (counted with Python from the file).
+    assert_eq!(missing.len(), 11);
+    assert_eq!(missing["mp3d/2azQ1b91cZZ/2azQ1b91cZZ.glb"], 252);
+    assert_eq!(missing["mp3d/zsNo4HB9uLZ/zsNo4HB9uLZ.glb"], 300);
+    assert_eq!(
+        missing.values().map(|n| n.as_u64().unwrap()).sum::<u64>(),
+        1839
+    );
+}
+
+#[test]
+fn check_of_a_generated_split_passes_and_of_a_broken_one_says_why() {
+    let dir = temp_dir("check-gen");
+    tiny_bench(&dir, 4);
+    let split = dir.join("val_seen");
+    let scenes = dir.join("scenes");
+    let out = sasra(&[
+        "data",
+        "check",
+        "--split",
+        split.to_str().unwrap(),
+        "--scenes",
+        scenes.to_str().unwrap(),
+    ]);
+    assert!(
+        out.contains("checked 12 of 12") && out.contains("every episode passes"),
+        "{out}"
+    );
+    // Move one start into a wall's depth and make one file geodesic wrong.
+    let file = split.join("val_seen.json.gz");
+    let mut data = sasra_data::read_dataset(&file).unwrap();
+    data.episodes[0].start_position[0] += 100.0;
+    let truth = data.episodes[1].info.as_ref().unwrap().geodesic_distance;
+    data.episodes[1].info.as_mut().unwrap().geodesic_distance = truth + 3.0;
+    sasra_data::write_dataset(&data, &file).unwrap();
+    let err = sasra_fails(&[
+        "data",
+        "check",
+        "--split",
+        split.to_str().unwrap(),
+        "--scenes",
+        scenes.to_str().unwrap(),
+        "--json",
+        dir.join("report.json").to_str().unwrap(),
+    ]);
+    assert!(err.contains("does not pass"), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    let problems = &report["problems"];
+    assert_eq!(problems["start off the navigable space"], 1, "{problems}");
+    assert_eq!(
+        problems["geodesic distance differs from the file's"], 1,
+        "{problems}"
+    );
+    let first = &report["per_episode"][0];
+    assert!(first["start_off_m"].as_f64().unwrap() > 90.0, "{first}");
+}

@@ -92,6 +92,26 @@ fn episodes_on_mp3d_scans_run_in_habitats_frame() {
         split.join("mp3d_unseen_gt.json.gz"),
     )
     .unwrap();
+    // `data check` on the stand-in scans: starts and goals on their navigable space, geodesics
+    // within tolerance of the file's (computed on the houses), the expert arrives. A reference
+    // point may fall off: the space built from triangles loses a cell along obstacle edges
+    // that the one built from the house's solids keeps.
+    common::sasra_fails_or_passes(&[
+        "data",
+        "check",
+        "--split",
+        &d("mp3d_unseen"),
+        "--scenes",
+        &d("scans"),
+        "--json",
+        &d("check.json"),
+    ]);
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("check.json")).unwrap()).unwrap();
+    assert_eq!(report["checked"], report["episodes"]);
+    let problems = report["problems"].as_object().unwrap();
+    let allowed = "reference point off the navigable space";
+    assert!(problems.keys().all(|k| k == allowed), "{problems:?}");
     for (split, scenes, out) in [
         ("mp3d_unseen", "scans", "eval-mp3d"),
         ("bench/val_unseen", "bench/scenes", "eval-house"),

@@ -11,6 +11,7 @@
 mod agents;
 mod batch;
 mod batched;
+mod check;
 mod error;
 mod evaluate;
 mod output;
@@ -25,6 +26,7 @@ pub use agents::{
 };
 pub use batch::{BatchAgentFactory, BatchPolicy, PolicyBatch};
 pub use batched::evaluate_batched;
+pub use check::{check_split, CheckReport, EpisodeCheck, EXPERT_FAILS, PROBLEMS};
 pub use error::EvalError;
 pub use evaluate::{evaluate, load_worlds, record_metrics, EvalOptions};
 pub use output::{

@@ -1,5 +1,5 @@
 use crate::args::{DataCommand, PresetArg};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use sasra_data::{
     ground_truth_path, read_dataset, read_ground_truth, split_stats, write_dataset,
     write_ground_truth, SplitStats, Summary,
@@ -12,6 +12,11 @@ pub fn run(cmd: DataCommand) -> Result<()> {
         DataCommand::Gen { preset, seed, out } => gen(preset, seed, &out),
         DataCommand::Stats { files, json } => stats(&files, json),
         DataCommand::Convert { input, output } => convert(&input, &output),
+        DataCommand::Check {
+            split,
+            scenes,
+            json,
+        } => check(&split, &scenes, json.as_deref()),
         DataCommand::Shuffle { split, out, seed } => shuffle(&split, &out, seed),
     }
 }
@@ -195,5 +200,73 @@ fn convert(input: &Path, output: &Path) -> Result<()> {
         write_dataset(&d, output).with_context(|| format!("cannot write {}", output.display()))?;
         say!("wrote {} ({} episodes)", output.display(), d.episodes.len());
     }
+    Ok(())
+}
+
+/// `sasra data check`: the split against its scenes, a table of what fails.
+fn check(split: &Path, scenes: &Path, json: Option<&Path>) -> Result<()> {
+    let file = super::eval::split_file(split)?;
+    let env = sasra_env::EnvConfig::default();
+    let progress = super::progress::Progress::new("episodes");
+    let report = sasra_eval::check_split(&file, scenes, &env, &|d, t| progress.update(d, t))?;
+    progress.finish();
+    say!(
+        "{}: checked {} of {} episodes against {}",
+        file.display(),
+        report.checked,
+        report.episodes,
+        scenes.display()
+    );
+    if !report.missing_scenes.is_empty() {
+        let need: usize = report.missing_scenes.values().sum();
+        say!(
+            "{} scenes missing (needed by {need} episodes):",
+            report.missing_scenes.len()
+        );
+        for (id, n) in &report.missing_scenes {
+            say!(
+                "  {id} ({n} episodes): no such file under {}",
+                scenes.display()
+            );
+        }
+    }
+    for (id, why) in &report.unusable_scenes {
+        say!("scene {id} cannot be used: {why}");
+    }
+    say!("{:<45} {:>8}  first episodes", "problem", "episodes");
+    let kinds = sasra_eval::PROBLEMS
+        .iter()
+        .chain(std::iter::once(&sasra_eval::EXPERT_FAILS));
+    for kind in kinds {
+        let ids: Vec<String> = report
+            .per_episode
+            .iter()
+            .filter(|e| e.problems.iter().any(|p| p == kind))
+            .take(5)
+            .map(|e| e.episode_id.to_string())
+            .collect();
+        let n = report.problems.get(*kind).copied().unwrap_or(0);
+        say!("{:<45} {:>8}  {}", kind, n, ids.join(" "));
+    }
+    let mut diffs = report.geodesic_differences_m();
+    if !diffs.is_empty() {
+        diffs.sort_by(f64::total_cmp);
+        say!(
+            "geodesic distance, ours against the file's, over {} episodes: median |difference| {:.3} m, 95th percentile {:.3} m, largest {:.3} m",
+            diffs.len(),
+            diffs[diffs.len() / 2],
+            diffs[(diffs.len() * 95 / 100).min(diffs.len() - 1)],
+            diffs[diffs.len() - 1]
+        );
+    }
+    if let Some(path) = json {
+        let bytes = serde_json::to_vec_pretty(&report)?;
+        sasra_scene::write_atomic(path, &bytes)?;
+        say!("wrote {}", path.display());
+    }
+    if !report.passed() {
+        bail!("the split does not pass its checks (see the table above)");
+    }
+    say!("every episode passes");
     Ok(())
 }

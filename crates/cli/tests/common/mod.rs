@@ -70,6 +70,15 @@ pub fn refs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
 }
 
+/// Runs `sasra` with `args` whatever its exit status; returns stdout and stderr together.
+pub fn sasra_fails_or_passes(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_sasra"))
+        .args(args)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr)
+}
+
 /// Runs `sasra` with `args`, expects success, returns stdout.
 pub fn sasra(args: &[&str]) -> String {
     sasra_with_env(args, &[])
