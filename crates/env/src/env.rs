@@ -125,7 +125,11 @@ impl Env {
         if ep.done {
             return Err(EnvError::EpisodeOver);
         }
-        let (pose, collided) = apply(&self.world.grid, &ep.pose, action, &self.cfg.motion);
+        let (mut pose, collided) = apply(&self.world.grid, &ep.pose, action, &self.cfg.motion);
+        // The episode's height is kept as given: R2R-CE's starts lie on Habitat's navmesh
+        // surface (about 7 cm above the scanned floor), and the agent stays on it; the
+        // navigable space is one level, so the surface is flat.
+        pose.position.y = ep.spec.start.position.y;
         ep.pose = pose;
         ep.steps += 1;
         ep.done = action == Action::Stop || ep.steps >= max_steps;

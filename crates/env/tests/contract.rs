@@ -123,3 +123,35 @@ fn same_episode_same_record() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn the_episode_height_is_kept_as_given_and_the_camera_rides_above_it() {
+    // R2R-CE's y is the navmesh surface, about 7 cm above the scanned floor.
+    let cfg = EnvConfig {
+        rgb_size_px: 16,
+        depth_size_px: 16,
+        ..EnvConfig::default()
+    };
+    let w = world(&cfg);
+    let on_floor = episode(&w, 3);
+    let raised = EpisodeSpec {
+        start: Pose {
+            position: on_floor.start.position + Vec3::Y * 0.07,
+            ..on_floor.start
+        },
+        ..on_floor.clone()
+    };
+    let mut env = Env::new(Arc::clone(&w), cfg.clone());
+    let mut low = Env::new(Arc::clone(&w), cfg);
+    env.reset(&raised).unwrap();
+    low.reset(&on_floor).unwrap();
+    for a in [Action::MoveForward, Action::TurnLeft, Action::MoveForward] {
+        let high = env.step(a).unwrap().observations;
+        let base = low.step(a).unwrap().observations;
+        assert_eq!(high.pose.position.y, raised.start.position.y);
+        assert_eq!(high.pose.position.x, base.pose.position.x);
+        assert_eq!(high.pose.position.z, base.pose.position.z);
+        // The camera is 7 cm higher, so the floor ahead is farther in the depth image.
+        assert_ne!(high.depth, base.depth);
+    }
+}
