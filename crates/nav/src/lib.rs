@@ -27,6 +27,7 @@ mod expert;
 mod field;
 mod grid;
 mod motion;
+pub mod navmesh;
 mod path;
 pub mod testhouse;
 
