@@ -145,3 +145,106 @@ fn episodes_on_mp3d_scans_run_in_habitats_frame() {
         "path length {a} on the scans, {b} on the houses"
     );
 }
+
+/// A scan with a `.navmesh` beside it: `data check` measures each episode's geodesic on the
+/// shipped navmesh, as habitat-sim does. The navmesh is the one the real Recast built for house
+/// 4 (`crates/nav/tests/data`), and the file's distances are the real Detour's on it.
+#[test]
+fn data_check_measures_geodesics_on_the_shipped_navmesh() {
+    use sasra_data::{Dataset, Episode, EpisodeInfo, Goal, Instruction, Vocab};
+    let dir = temp_dir("mp3d-navmesh");
+    let d = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    sasra(&["scene", "gen", "--seed", "4", "--out", &d("house")]);
+    let scan = dir.join("scans/mp3d/scan4");
+    sasra(&[
+        "scene",
+        "export",
+        &d("house"),
+        "--out",
+        &scan.to_string_lossy(),
+        "--layout",
+        "mp3d",
+    ]);
+    let nav_data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../nav/tests/data");
+    std::fs::copy(nav_data.join("house4.navmesh"), scan.join("scan4.navmesh")).unwrap();
+    let golden: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(nav_data.join("house4.golden.json")).unwrap())
+            .unwrap();
+    let point = |p: &serde_json::Value| [0, 1, 2].map(|i| p[i].as_f64().unwrap());
+    let episodes: Vec<Episode> = golden["pairs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["reached"].as_bool().unwrap())
+        .enumerate()
+        .map(|(i, p)| Episode {
+            episode_id: i as u64 + 1,
+            trajectory_id: i as u64 + 1,
+            scene_id: "mp3d/scan4/scan4.glb".into(),
+            start_position: point(&p["start"]),
+            start_rotation: [0.0, 0.0, 0.0, 1.0],
+            info: Some(EpisodeInfo {
+                geodesic_distance: p["length"].as_f64().unwrap(),
+                extra: Default::default(),
+            }),
+            goals: Some(vec![Goal {
+                position: point(&p["end"]),
+                radius: 3.0,
+            }]),
+            instruction: Instruction {
+                instruction_text: "walk to the goal".into(),
+                instruction_tokens: vec![2, 3, 4, 5],
+            },
+            reference_path: Some(vec![point(&p["start"]), point(&p["end"])]),
+        })
+        .collect();
+    let n = episodes.len();
+    let words = ["<pad>", "<unk>", "walk", "to", "the", "goal"];
+    let dataset = Dataset {
+        episodes,
+        instruction_vocab: Vocab::new(words.iter().map(|w| w.to_string()).collect()).unwrap(),
+    };
+    std::fs::create_dir_all(dir.join("split")).unwrap();
+    sasra_data::write_dataset(&dataset, &dir.join("split/split.json.gz")).unwrap();
+    let said = common::sasra_fails_or_passes(&[
+        "data",
+        "check",
+        "--split",
+        &d("split"),
+        "--scenes",
+        &d("scans"),
+        "--json",
+        &d("check.json"),
+    ]);
+    assert!(
+        said.contains("on the shipped navmeshes (1 scenes)"),
+        "{said}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("check.json")).unwrap()).unwrap();
+    assert_eq!(
+        report["navmeshes"],
+        serde_json::json!(["mp3d/scan4/scan4.glb"])
+    );
+    let problems = &report["problems"];
+    assert!(
+        problems
+            .get("navmesh geodesic distance differs from the file's")
+            .is_none(),
+        "{problems}"
+    );
+    assert!(
+        problems.get("off the shipped navmesh").is_none(),
+        "{problems}"
+    );
+    for e in report["per_episode"].as_array().unwrap() {
+        let ours = e["navmesh_geodesic_m"].as_f64().unwrap();
+        let file = e["geodesic_file_m"].as_f64().unwrap();
+        assert!(
+            (ours - file).abs() < 0.01,
+            "episode {}: {ours} against {file}",
+            e["episode_id"]
+        );
+    }
+    assert_eq!(report["checked"], n);
+}

@@ -7,6 +7,7 @@
 use rayon::prelude::*;
 use sasra_data::{read_dataset, resolve_scene_existing, Episode};
 use sasra_env::{rollout, Env, EnvConfig, ExpertPolicy, World};
+use sasra_nav::navmesh::NavMesh;
 use sasra_scene::Scene;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -24,8 +25,13 @@ pub const SNAP_TOLERANCE_M: f32 = 0.05;
 pub const GEODESIC_TOLERANCE_M: f64 = 0.25;
 pub const GEODESIC_TOLERANCE_REL: f64 = 0.05;
 
+/// The shipped navmesh's geodesic and the file's disagree beyond both of these (the file's was
+/// computed by habitat-sim on that navmesh).
+pub const NAVMESH_TOLERANCE_M: f64 = 0.05;
+pub const NAVMESH_TOLERANCE_REL: f64 = 0.01;
+
 /// What can be wrong with an episode, in the order the report lists them.
-pub const PROBLEMS: [&str; 8] = [
+pub const PROBLEMS: [&str; 10] = [
     "no goal",
     "start off the navigable space",
     "start on another floor",
@@ -34,6 +40,8 @@ pub const PROBLEMS: [&str; 8] = [
     "goal unreachable from the start",
     "reference point off the navigable space",
     "geodesic distance differs from the file's",
+    "off the shipped navmesh",
+    "navmesh geodesic distance differs from the file's",
 ];
 /// The expert's walk ending outside the success radius.
 pub const EXPERT_FAILS: &str = "the expert does not reach the goal";
@@ -56,6 +64,9 @@ pub struct EpisodeCheck {
     pub geodesic_m: Option<f64>,
     /// Where the expert's walk ended, its geodesic distance to the goal (m).
     pub expert_end_m: Option<f64>,
+    /// On the `.navmesh` beside the scene, when there is one: Detour's geodesic distance between
+    /// the start and goal snapped as habitat-sim snaps them (3-D, so floors count).
+    pub navmesh_geodesic_m: Option<f64>,
     /// Which of [`PROBLEMS`] (and [`EXPERT_FAILS`]) apply.
     pub problems: Vec<String>,
 }
@@ -72,6 +83,8 @@ pub struct CheckReport {
     pub missing_scenes: BTreeMap<String, usize>,
     /// Scene ids whose file is there but cannot be used, with why.
     pub unusable_scenes: BTreeMap<String, String>,
+    /// Scene ids with a `.navmesh` beside their file, read and used.
+    pub navmeshes: Vec<String>,
     /// Episodes per problem.
     pub problems: BTreeMap<String, usize>,
     pub per_episode: Vec<EpisodeCheck>,
@@ -83,6 +96,16 @@ impl CheckReport {
         self.missing_scenes.is_empty()
             && self.unusable_scenes.is_empty()
             && self.per_episode.iter().all(|e| e.problems.is_empty())
+    }
+
+    /// |navmesh's - file's| of every episode on a scene with a navmesh, finite.
+    pub fn navmesh_differences_m(&self) -> Vec<f64> {
+        self.per_episode
+            .iter()
+            .filter_map(|e| Some((e.navmesh_geodesic_m?, e.geodesic_file_m?)))
+            .filter(|(a, _)| a.is_finite())
+            .map(|(a, b)| (a - b).abs())
+            .collect()
     }
 
     /// |ours - file's| of every episode that has both, finite.
@@ -114,7 +137,7 @@ pub fn check_split(
     }
     let mut missing = BTreeMap::new();
     let mut unusable = BTreeMap::new();
-    let mut worlds: BTreeMap<&str, Arc<World>> = BTreeMap::new();
+    let mut worlds: BTreeMap<&str, Arc<Checked>> = BTreeMap::new();
     let loaded: Vec<(&str, Loaded)> = by_scene
         .keys()
         .copied()
@@ -135,7 +158,12 @@ pub fn check_split(
             }
         }
     }
-    let todo: Vec<(&Episode, &Arc<World>)> = dataset
+    let navmeshes = worlds
+        .iter()
+        .filter(|(_, c)| c.navmesh.is_some())
+        .map(|(id, _)| id.to_string())
+        .collect();
+    let todo: Vec<(&Episode, &Arc<Checked>)> = dataset
         .episodes
         .iter()
         .filter_map(|ep| worlds.get(ep.scene_id.as_str()).map(|w| (ep, w)))
@@ -166,22 +194,45 @@ pub fn check_split(
         checked: per_episode.len(),
         missing_scenes: missing,
         unusable_scenes: unusable,
+        navmeshes,
         problems,
         per_episode,
     })
 }
 
-/// A scene's world, or why not: `(true, _)` when its file is not there.
-type Loaded = Result<World, (bool, String)>;
+/// A loaded scene: its world, and the navmesh shipped beside it.
+#[derive(Debug)]
+struct Checked {
+    world: Arc<World>,
+    navmesh: Option<NavMesh>,
+}
 
-/// The world of `scene_id`; `Err((true, _))` when its file is not there.
+/// A scene's world, or why not: `(true, _)` when its file is not there.
+type Loaded = Result<Checked, (bool, String)>;
+
+/// The world of `scene_id` (and `{stem}.navmesh` beside its file, habitat-sim's name);
+/// `Err((true, _))` when its file is not there.
 fn load(scenes_dir: &Path, scene_id: &str, env: &EnvConfig) -> Loaded {
     let path = resolve_scene_existing(scenes_dir, scene_id).map_err(|e| (true, e.to_string()))?;
     let scene = Scene::load_dataset(&path).map_err(|e| (false, e.to_string()))?;
-    World::build(scene, env).map_err(|e| (false, format!("no navigable space: {e}")))
+    let world =
+        World::build(scene, env).map_err(|e| (false, format!("no navigable space: {e}")))?;
+    let beside = path.with_extension("navmesh");
+    let navmesh = match beside.is_file() {
+        true => Some(NavMesh::read(&beside).map_err(|e| (false, e))?),
+        false => None,
+    };
+    Ok(Checked {
+        world: Arc::new(world),
+        navmesh,
+    })
 }
 
-fn check_episode(ep: &Episode, world: &Arc<World>, env: &EnvConfig) -> EpisodeCheck {
+/// habitat-sim's `snap_point` half extents.
+const NAVMESH_HALF_EXTENTS: glam::Vec3 = glam::Vec3::new(2.0, 4.0, 2.0);
+
+fn check_episode(ep: &Episode, checked: &Checked, env: &EnvConfig) -> EpisodeCheck {
+    let world = &checked.world;
     let grid = &world.grid;
     let floor = grid.floor_y_m();
     let v = |p: [f64; 3]| glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
@@ -225,6 +276,7 @@ fn check_episode(ep: &Episode, world: &Arc<World>, env: &EnvConfig) -> EpisodeCh
         geodesic_file_m,
         geodesic_m: None,
         expert_end_m: None,
+        navmesh_geodesic_m: None,
         problems: Vec::new(),
     };
     let Some(goal) = goal else {
@@ -237,6 +289,26 @@ fn check_episode(ep: &Episode, world: &Arc<World>, env: &EnvConfig) -> EpisodeCh
     out.goal_dy_m = Some(goal.y - floor);
     flag(goal_off_m > SNAP_TOLERANCE_M, PROBLEMS[3]);
     flag((goal.y - floor).abs() > MAX_HEIGHT_OFF_M, PROBLEMS[4]);
+    if let Some(mesh) = &checked.navmesh {
+        let (a, b) = (
+            mesh.nearest(start, NAVMESH_HALF_EXTENTS),
+            mesh.nearest(goal, NAVMESH_HALF_EXTENTS),
+        );
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                let d = f64::from(mesh.geodesic_distance(a, b));
+                out.navmesh_geodesic_m = Some(d);
+                if let (Some(file), true) = (geodesic_file_m, d.is_finite()) {
+                    let diff = (d - file).abs();
+                    flag(
+                        diff > NAVMESH_TOLERANCE_M && diff > NAVMESH_TOLERANCE_REL * file,
+                        PROBLEMS[9],
+                    );
+                }
+            }
+            _ => flag(true, PROBLEMS[8]),
+        }
+    }
     let field = world.geodesic.field(goal);
     let d = f64::from(field.distance(grid.snap(start).unwrap_or(start)));
     out.geodesic_m = Some(d);

@@ -259,6 +259,17 @@ fn check(split: &Path, scenes: &Path, json: Option<&Path>) -> Result<()> {
             diffs[diffs.len() - 1]
         );
     }
+    let mut nav = report.navmesh_differences_m();
+    if !nav.is_empty() {
+        nav.sort_by(f64::total_cmp);
+        say!(
+            "geodesic distance on the shipped navmeshes ({} scenes), against the file's, over {} episodes: median |difference| {:.3} m, largest {:.3} m",
+            report.navmeshes.len(),
+            nav.len(),
+            nav[nav.len() / 2],
+            nav[nav.len() - 1]
+        );
+    }
     if let Some(path) = json {
         let bytes = serde_json::to_vec_pretty(&report)?;
         sasra_scene::write_atomic(path, &bytes)?;
