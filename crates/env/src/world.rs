@@ -22,7 +22,7 @@ impl World {
     /// procedural house, from the triangles for an imported mesh.
     pub fn build(scene: Scene, cfg: &EnvConfig) -> Result<World, NavError> {
         let grid = Arc::new(NavGrid::from_scene(&scene, &cfg.nav)?);
-        let renderer = Renderer::new(&scene.mesh);
+        let renderer = Renderer::with_textures(&scene.mesh, scene.textures.clone());
         Ok(World {
             scene,
             renderer,

@@ -7,7 +7,8 @@ use crate::shade::Face;
 use crate::tile::{self, TileRect, LANES, MISS, TILE};
 use glam::Vec3;
 use rayon::prelude::*;
-use sasra_scene::{Class, Mesh, Pose};
+use sasra_scene::{Class, Mesh, Pose, TextureSet};
+use std::sync::Arc;
 
 /// A single ray's hit, with what the face carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +43,17 @@ pub struct Renderer {
     bvh: Bvh,
     /// Per mesh triangle, in mesh order.
     faces: Vec<Face>,
+    /// Base colour textures and, per triangle, the one it samples.
+    textures: Option<Textured>,
+}
+
+/// A textured mesh's sampling data: the set, and per textured triangle its corners and
+/// `0.5 log2(texel area / world area)`, the base of its mip level (ray cones: Akenine-Moller et
+/// al., "Texture Level of Detail Strategies for Real-Time Ray Tracing", 2019).
+struct Textured {
+    set: Arc<TextureSet>,
+    corners: Vec<[Vec3; 3]>,
+    lod_base: Vec<f32>,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -69,7 +81,31 @@ impl Renderer {
         Renderer {
             bvh: Bvh::new(mesh),
             faces: mesh.triangles.iter().map(Face::new).collect(),
+            textures: None,
         }
+    }
+
+    /// [`Renderer::new`] with the base colour textures `textures` gives per triangle (in mesh
+    /// order). A textured face shows its texture unlit (Habitat renders Matterport's scans
+    /// without lighting), at the mip level its pixel's footprint asks for; the others are
+    /// shaded as before.
+    pub fn with_textures(mesh: &Mesh, textures: Option<Arc<TextureSet>>) -> Renderer {
+        let mut r = Renderer::new(mesh);
+        r.textures = textures.map(|set| {
+            let corners = mesh.triangles.iter().map(|t| t.v).collect();
+            let lod_base = mesh
+                .triangles
+                .iter()
+                .enumerate()
+                .map(|(i, t)| lod_base(t.v, set.face(i)))
+                .collect();
+            Textured {
+                set,
+                corners,
+                lod_base,
+            }
+        });
+        r
     }
 
     /// The BVH, for queries of its own.
@@ -152,7 +188,7 @@ impl Renderer {
                 let hit = self.bvh.intersect(cam.origin, d, f32::INFINITY);
                 let hit = hit.map_or((f32::INFINITY, MISS), |h| (h.t, h.triangle));
                 let at = row as usize * spec.width as usize + col as usize;
-                self.write_pixel(&mut band, at, d, hit);
+                self.write_pixel(&cam, &mut band, at, d, hit);
             }
         }
         frame
@@ -171,14 +207,21 @@ impl Renderer {
             for lane in (0..LANES).filter(|&lane| rect.holds(lane)) {
                 let (col, row) = rect.pixel(lane);
                 let at = (row - band.row0) as usize * width as usize + col as usize;
-                self.write_pixel(&mut band, at, packet.dir(lane), packet.hit(lane));
+                self.write_pixel(cam, &mut band, at, packet.dir(lane), packet.hit(lane));
             }
         }
     }
 
     /// Writes pixel `at` of `band` from the hit `(t, mesh index)` along `dir` ([`MISS`] for
     /// none); both render paths end here, so they shade identically.
-    fn write_pixel(&self, band: &mut Band<'_>, at: usize, dir: Vec3, (t, id): (f32, u32)) {
+    fn write_pixel(
+        &self,
+        cam: &Camera,
+        band: &mut Band<'_>,
+        at: usize,
+        dir: Vec3,
+        (t, id): (f32, u32),
+    ) {
         let face = self.faces.get(id as usize);
         if let Some(px) = band.depth_m.get_mut(at) {
             let depth = face.map_or(0.0, |_| t);
@@ -186,7 +229,13 @@ impl Renderer {
             *px = depth.max(band.min_depth_m).min(band.max_depth_m);
         }
         if let Some(px) = band.rgb.get_mut(at) {
-            *px = face.map_or([0; 3], |f| f.shade(dir, t));
+            *px = match (face, &self.textures) {
+                (None, _) => [0; 3],
+                (Some(f), None) => f.shade(dir, t),
+                (Some(f), Some(tex)) => {
+                    Self::texel(tex, cam, dir, t, id).unwrap_or_else(|| f.shade(dir, t))
+                }
+            };
         }
         if let Some(px) = band.class.get_mut(at) {
             *px = face.map_or(0, |f| f.class);
@@ -194,6 +243,56 @@ impl Renderer {
         if let Some(px) = band.instance.get_mut(at) {
             *px = face.map_or(0, |f| f.instance);
         }
+    }
+}
+
+impl Renderer {
+    /// The texture colour of triangle `id` where the ray `origin + t dir` meets it, if it is
+    /// textured: the hit's barycentric coordinates give its (u, v); the footprint of one pixel
+    /// there (the ray cone's width over the cosine of incidence) picks the mip level.
+    #[inline(never)]
+    fn texel(tex: &Textured, cam: &Camera, dir: Vec3, t: f32, id: u32) -> Option<[u8; 3]> {
+        let i = id as usize;
+        let (texture, face) = tex.set.face(i)?;
+        let [a, b, c] = *tex.corners.get(i)?;
+        let p = cam.origin + dir * t;
+        let n = (b - a).cross(c - a);
+        let area2 = n.length_squared();
+        if area2 <= 0.0 {
+            return None;
+        }
+        let wb = (p - a).cross(c - a).dot(n) / area2;
+        let wc = (b - a).cross(p - a).dot(n) / area2;
+        let wa = 1.0 - wb - wc;
+        let uv = face.uv[0] * wa + face.uv[1] * wb + face.uv[2] * wc;
+        let dist = dir.length() * t;
+        let cos = (n.dot(dir).abs() / (area2.sqrt() * dir.length())).max(1e-3);
+        let spread = 2.0 * (cam.spec.hfov_deg.to_radians() * 0.5).tan() / cam.spec.width as f32;
+        let lambda = tex.lod_base[i] + (dist * spread / cos).log2();
+        let level = if lambda.is_finite() {
+            lambda.max(0.0).round() as usize
+        } else {
+            0
+        };
+        Some(texture.sample(uv, level))
+    }
+}
+
+/// `0.5 log2(texel area / world area)` of a textured triangle (0 for others).
+fn lod_base(
+    v: [Vec3; 3],
+    face: Option<(&sasra_scene::Texture, &sasra_scene::TexturedFace)>,
+) -> f32 {
+    let Some((texture, f)) = face else {
+        return 0.0;
+    };
+    let world = (v[1] - v[0]).cross(v[2] - v[0]).length();
+    let (du, dv) = (f.uv[1] - f.uv[0], f.uv[2] - f.uv[0]);
+    let texels = (du.x * dv.y - du.y * dv.x).abs() * (texture.width() * texture.height()) as f32;
+    if world > 0.0 && texels > 0.0 {
+        0.5 * (texels / world).log2()
+    } else {
+        0.0
     }
 }
 

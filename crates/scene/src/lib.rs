@@ -13,6 +13,7 @@ pub mod io;
 mod mesh;
 mod rng;
 mod scene;
+mod texture;
 
 pub use class::Class;
 pub use error::SceneError;
@@ -21,3 +22,4 @@ pub use house::{Door, House, Object, Rect, Room, RoomType, Solid, Window};
 pub use mesh::{BoxFaces, Mesh, Triangle, UpAxis};
 pub use rng::Rng;
 pub use scene::{save_house, write_atomic, Scene, HOUSE_FILE};
+pub use texture::{Texture, TextureSet, TexturedFace, Wrap};

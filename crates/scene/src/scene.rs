@@ -17,6 +17,8 @@ pub struct Scene {
     /// What loading left out of the file (see [`crate::io::import_with_warnings`]), for the
     /// caller to show; empty for a house.
     pub warnings: Vec<String>,
+    /// The base colour textures the mesh's faces sample, when a glTF has them.
+    pub textures: Option<std::sync::Arc<crate::TextureSet>>,
 }
 
 impl Scene {
@@ -27,6 +29,7 @@ impl Scene {
             mesh: house.mesh(),
             house: Some(house),
             warnings: Vec::new(),
+            textures: None,
         }
     }
 
@@ -64,12 +67,13 @@ impl Scene {
         match ext.as_deref() {
             Some("json") => house_up(Scene::load_house(path, path)),
             Some("glb") | Some("gltf") | Some("obj") | Some("ply") => {
-                let (mesh, warnings) = crate::io::import_with_warnings(path)?;
+                let imported = crate::io::import_textured(path)?;
                 Ok(Scene {
                     source: path.to_path_buf(),
-                    mesh: mesh.with_up(up),
+                    mesh: imported.mesh.with_up(up),
                     house: None,
-                    warnings,
+                    warnings: imported.warnings,
+                    textures: imported.textures.map(std::sync::Arc::new),
                 })
             }
             _ => Err(SceneError::UnsupportedFormat {

@@ -21,7 +21,11 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     }
     let pose = Pose { position, rotation };
     let spec = CameraSpec::square(a.size);
-    let frame = Renderer::new(&scene.mesh).render(&pose, &spec, Outputs::ALL);
+    let frame = Renderer::with_textures(&scene.mesh, scene.textures.clone()).render(
+        &pose,
+        &spec,
+        Outputs::ALL,
+    );
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let (w, h) = (frame.width, frame.height);

@@ -25,6 +25,7 @@
 //! the class palette colour.
 
 mod accessor;
+mod image;
 mod read;
 mod write;
 
@@ -39,7 +40,7 @@ const INSTANCE_ATTRIBUTE: &str = "_INSTANCE";
 const MAX_EXACT_ID: u32 = 1 << 24;
 
 /// glTF colours are linear; ours are sRGB bytes.
-fn linear_from_srgb(c: u8) -> f32 {
+pub(super) fn linear_from_srgb(c: u8) -> f32 {
     let s = f32::from(c) / 255.0;
     if s <= 0.04045 {
         s / 12.92

@@ -58,13 +58,35 @@ pub fn import(path: &Path) -> Result<Mesh, SceneError> {
 /// [`import`], with what was left out of the file on the way: one line per kind (a glTF's
 /// point and line primitives, which have no surface), for the caller to show.
 pub fn import_with_warnings(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
-    let (mesh, warnings) = match Format::of(path)? {
+    import_textured(path).map(|i| (i.mesh, i.warnings))
+}
+
+/// What [`import_textured`] reads from a file.
+#[derive(Debug)]
+pub struct Imported {
+    pub mesh: Mesh,
+    /// What was left out (see [`import_with_warnings`]).
+    pub warnings: Vec<String>,
+    /// A glTF's base colour textures, when any face has one.
+    pub textures: Option<crate::TextureSet>,
+}
+
+/// [`import_with_warnings`] with the base colour textures a glTF's faces sample.
+pub fn import_textured(path: &Path) -> Result<Imported, SceneError> {
+    let (mesh, warnings, textures) = match Format::of(path)? {
         Format::Glb | Format::Gltf => gltf::read(path)?,
-        Format::Obj => (obj::read(path)?, Vec::new()),
-        Format::Ply => semantic_ply(path)?,
+        Format::Obj => (obj::read(path)?, Vec::new(), None),
+        Format::Ply => {
+            let (mesh, warnings) = semantic_ply(path)?;
+            (mesh, warnings, None)
+        }
     };
     check(&mesh, path)?;
-    Ok((mesh, warnings))
+    Ok(Imported {
+        mesh,
+        warnings,
+        textures,
+    })
 }
 
 /// A PLY; Habitat's `{scan}_semantic.ply` with its `{scan}.house` beside it takes its classes

@@ -1,32 +1,39 @@
 //! Reading glTF: buffers, the node hierarchy, and each primitive's labelled triangles.
 
 use super::accessor::{self, Values};
+use super::image::Decoded;
 use super::{srgb_from_linear, CLASS_ATTRIBUTE, INSTANCE_ATTRIBUTE};
 use crate::io::{base64, label::parse_class_label};
 use crate::{Class, Mesh, SceneError, Triangle};
+use crate::{TextureSet, TexturedFace};
 use ::gltf::buffer::Source;
 use ::gltf::mesh::{Mode, Semantic};
 use ::gltf::{Document, Gltf, Node, Primitive};
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 use std::path::Path;
 
-/// The mesh of a glTF file, and a warning per kind of primitive that was skipped (points and
-/// lines carry no surface to see or walk on).
-pub(crate) fn read(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
+/// The mesh of a glTF file, its base colour textures (when a face has one), and a warning per
+/// kind of primitive that was skipped (points and lines carry no surface to see or walk on).
+pub(crate) fn read(path: &Path) -> Result<(Mesh, Vec<String>, Option<TextureSet>), SceneError> {
     let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
     let mut gltf = parse(&bytes).map_err(|m| SceneError::invalid(path, m))?;
     let buffers = load_buffers(&mut gltf, path)?;
     let placed = placed_meshes(&gltf.document).map_err(|m| SceneError::invalid(path, m))?;
     let mut mesh = Mesh::new();
     let mut skipped: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut textures = Textures {
+        decoded: Decoded::default(),
+        faces: Vec::new(),
+        path,
+    };
     for (m, world_from_mesh) in placed {
         for prim in m.primitives() {
-            let read =
-                read_primitive(&prim, world_from_mesh, &buffers, &mut mesh).map_err(|e| {
-                    let name = m.name().map(|n| format!(" ({n:?})")).unwrap_or_default();
-                    let at = format!("mesh {}{name}, primitive {}", m.index(), prim.index());
-                    SceneError::invalid(path, format!("{at}: {e}"))
-                })?;
+            let read = read_primitive(&prim, world_from_mesh, &buffers, &mut mesh, &mut textures)
+                .map_err(|e| {
+                let name = m.name().map(|n| format!(" ({n:?})")).unwrap_or_default();
+                let at = format!("mesh {}{name}, primitive {}", m.index(), prim.index());
+                SceneError::invalid(path, format!("{at}: {e}"))
+            })?;
             if let Read::Skipped(mode) = read {
                 *skipped.entry(mode).or_default() += 1;
             }
@@ -42,7 +49,61 @@ pub(crate) fn read(path: &Path) -> Result<(Mesh, Vec<String>), SceneError> {
             )
         })
         .collect();
-    Ok((mesh, warnings))
+    let set = if textures.faces.iter().any(Option::is_some) {
+        Some(TextureSet {
+            textures: textures.decoded.textures,
+            faces: textures.faces,
+        })
+    } else {
+        None
+    };
+    Ok((mesh, warnings, set))
+}
+
+/// The textures being read, and per triangle so far the one it samples.
+struct Textures<'a> {
+    decoded: Decoded,
+    faces: Vec<Option<TexturedFace>>,
+    path: &'a Path,
+}
+
+impl Textures<'_> {
+    /// The texture `prim`'s material samples (with its `TEXCOORD_n`), if it has one.
+    fn of(
+        &mut self,
+        prim: &Primitive,
+        buffers: &[Vec<u8>],
+        count: usize,
+    ) -> Result<Option<(u32, Vec<Vec2>)>, String> {
+        let pbr = prim.material().pbr_metallic_roughness();
+        let Some(info) = pbr.base_color_texture() else {
+            return Ok(None);
+        };
+        let set = info.tex_coord();
+        let name = format!("TEXCOORD_{set}");
+        let Some(uv) = attribute(
+            prim,
+            buffers,
+            Semantic::TexCoords(set),
+            &name,
+            &[2],
+            Some(count),
+        )?
+        else {
+            return Err(format!(
+                "its material's base colour texture reads {name}, which the primitive lacks"
+            ));
+        };
+        let [r, g, b, _] = pbr.base_color_factor();
+        let index = self
+            .decoded
+            .get(&info.texture(), [r, g, b], buffers, self.path)?;
+        let uv = uv
+            .elements()
+            .map(|e| Vec2::new(e[0] as f32, e[1] as f32))
+            .collect();
+        Ok(Some((index, uv)))
+    }
 }
 
 /// Extensions a file may require and still have its surfaces read right: they change shading
@@ -159,7 +220,7 @@ fn load_uri(uri: &str, path: &Path) -> Result<Vec<u8>, SceneError> {
 }
 
 /// Relative URIs escape spaces and the like as `%XX`.
-fn percent_decode(uri: &str) -> String {
+pub(super) fn percent_decode(uri: &str) -> String {
     let b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
@@ -376,6 +437,7 @@ fn read_primitive(
     world_from_mesh: Mat4,
     buffers: &[Vec<u8>],
     mesh: &mut Mesh,
+    textures: &mut Textures,
 ) -> Result<Read, String> {
     let mode = prim.mode();
     if matches!(
@@ -387,6 +449,7 @@ fn read_primitive(
     let vertices = Vertices::read(prim, buffers)?;
     let corners = triangle_corners(mode, corners(prim, vertices.positions.len(), buffers)?)?;
     let fallback = Fallback::of(prim);
+    let textured = textures.of(prim, buffers, vertices.positions.len())?;
     // A mirroring transform turns counter-clockwise faces clockwise; swap two corners back.
     let mirrored = world_from_mesh.determinant() < 0.0;
     let identity = world_from_mesh == Mat4::IDENTITY;
@@ -401,10 +464,18 @@ fn read_primitive(
     };
     for face in corners.chunks_exact(3) {
         let mut v = [face[0], face[1], face[2]].map(place);
+        let mut k = [face[0], face[1], face[2]];
         if mirrored {
             v.swap(1, 2);
+            k.swap(1, 2);
         }
         mesh.triangles.push(label(v, face[0], &vertices, &fallback));
+        textures
+            .faces
+            .push(textured.as_ref().map(|(texture, uv)| TexturedFace {
+                texture: *texture,
+                uv: k.map(|c| uv[c]),
+            }));
     }
     Ok(Read::Triangles)
 }
