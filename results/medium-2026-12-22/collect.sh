@@ -14,13 +14,13 @@ for run in runs/*/seed_*/*; do
     [ -f "$run/results.json" ] || continue
     mkdir -p "$dst/$run"
     cp "$run/run.json" "$run/results.json" "$run/state.json" "$dst/$run/"
-    gzip -9 -c "$run/log.jsonl" > "$dst/$run/log.jsonl.gz"
+    gzip -9 -n -c "$run/log.jsonl" > "$dst/$run/log.jsonl.gz"
 done
 for stats in $(find eval -name stats.json | sort); do
     d=$(dirname "$stats")
     mkdir -p "$dst/$d"
     cp "$stats" "$dst/$d/"
-    gzip -9 -c "$d/episodes.jsonl" > "$dst/$d/episodes.jsonl.gz"
+    gzip -9 -n -c "$d/episodes.jsonl" > "$dst/$d/episodes.jsonl.gz"
 done
 for f in table1.md table2.md comparisons.md tables.csv comparisons.csv timer_control.csv report.json; do
     [ -f "$f" ] && cp "$f" "$dst/"
