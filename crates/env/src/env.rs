@@ -181,9 +181,9 @@ impl Env {
 
     fn render_into(&self, obs: &mut Observations) {
         let s = self.cfg.sensors;
-        let r = &self.world.renderer;
+        let w = &self.world;
         if s.rgb {
-            let f = r.render(&obs.pose, &self.cfg.rgb_camera(), Outputs::RGB);
+            let f = w.render(&obs.pose, &self.cfg.rgb_camera(), Outputs::RGB);
             obs.rgb = f.rgb.iter().flatten().copied().collect();
         }
         if s.depth || s.semantic {
@@ -192,7 +192,7 @@ impl Env {
                 depth: s.depth,
                 semantic: s.semantic,
             };
-            let f: Frame = r.render(&obs.pose, &self.cfg.depth_camera(), outputs);
+            let f: Frame = w.render(&obs.pose, &self.cfg.depth_camera(), outputs);
             if s.depth {
                 obs.depth = f.depth_normalized();
             }

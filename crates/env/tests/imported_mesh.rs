@@ -45,3 +45,55 @@ fn expert_reaches_goals_in_an_imported_mesh() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A Matterport scan as Habitat ships it: colour and depth come from the stage (`.glb`), classes
+/// from the semantic mesh and its `.house`. Here the `.house` calls every object a plant, so
+/// every pixel that sees something reads plant while colour and depth stay the stage's.
+#[test]
+fn a_scan_takes_colour_from_its_stage_and_classes_from_its_semantic_mesh() {
+    use sasra_render::{CameraSpec, Outputs, Renderer};
+    use sasra_scene::{io::mp3d, Class, UpAxis};
+    let dir = std::env::temp_dir().join(format!("sasra-env-scan-{}", std::process::id()));
+    let scan = dir.join("scan21");
+    std::fs::create_dir_all(&scan).unwrap();
+    let mesh = generate(21, &GenConfig::default()).mesh().to_up(UpAxis::Z);
+    io::export(&mesh, &scan.join("scan21.glb")).unwrap();
+    mp3d::write_semantic(&mesh, &scan.join("scan21_semantic.ply")).unwrap();
+    let house = scan.join("scan21.house");
+    let text = std::fs::read_to_string(&house).unwrap();
+    let planted: String = text
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(' ').collect();
+            if f[0] == "C" {
+                format!("C {} {} plant 14 plant 0 0 0 0 0\n", f[1], f[2])
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&house, planted).unwrap();
+
+    let scene = Scene::load_dataset(&scan.join("scan21.glb")).unwrap();
+    assert!(
+        scene.semantic.is_some(),
+        "the semantic PLY and .house are found"
+    );
+    let stage = Renderer::new(&scene.mesh);
+    let cfg = EnvConfig::default();
+    let world = World::build(scene, &cfg).unwrap();
+    let mut rng = Rng::new(3);
+    let pose = Pose::from_yaw(world.grid.sample_navigable(&mut rng), 0.7);
+    let cam = CameraSpec::square(32);
+    let seen = world.render(&pose, &cam, Outputs::ALL);
+    let alone = stage.render(&pose, &cam, Outputs::ALL);
+    assert_eq!(seen.rgb, alone.rgb);
+    assert_eq!(seen.depth_m, alone.depth_m);
+    for (depth, class) in seen.depth_m.iter().zip(&seen.class) {
+        if *depth > 0.0 && *depth < 10.0 {
+            assert_eq!(*class, Class::PLANT.0);
+        }
+    }
+    assert!(alone.class.iter().any(|&c| c != Class::PLANT.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -68,13 +68,13 @@ pub fn frames(
 
 /// What the agent's cameras see at `pose`, and the targets there.
 pub fn render(world: &World, env: &EnvConfig, pose: &Pose) -> Frame {
-    let rgb = world.renderer.render(pose, &env.rgb_camera(), Outputs::RGB);
+    let rgb = world.render(pose, &env.rgb_camera(), Outputs::RGB);
     let outputs = Outputs {
         rgb: false,
         depth: true,
         semantic: true,
     };
-    let d = world.renderer.render(pose, &env.depth_camera(), outputs);
+    let d = world.render(pose, &env.depth_camera(), outputs);
     let targets = FrameTargets {
         patch: patch_classes(&d.class, d.width as usize),
         room: room_at(world, pose.position),

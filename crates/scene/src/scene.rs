@@ -19,6 +19,10 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// The base colour textures the mesh's faces sample, when a glTF has them.
     pub textures: Option<std::sync::Arc<crate::TextureSet>>,
+    /// The mesh the semantic sensor sees when it is not `mesh`: a Matterport scan's
+    /// `{scan}_semantic.ply`, classed by its `.house` (Habitat renders colour and depth from the
+    /// stage and semantics from this mesh).
+    pub semantic: Option<Mesh>,
 }
 
 impl Scene {
@@ -30,6 +34,7 @@ impl Scene {
             house: Some(house),
             warnings: Vec::new(),
             textures: None,
+            semantic: None,
         }
     }
 
@@ -74,6 +79,7 @@ impl Scene {
                     house: None,
                     warnings: imported.warnings,
                     textures: imported.textures.map(std::sync::Arc::new),
+                    semantic: None,
                 })
             }
             _ => Err(SceneError::UnsupportedFormat {
@@ -86,9 +92,8 @@ impl Scene {
     /// habitat-sim's default frame for its name: a `.glb` or `.gltf` stage is Matterport's,
     /// z up (Habitat's stage default, gravity -z), turned to y up; a generated house and any
     /// other mesh file are y up. For a Matterport scan (`{scan}.glb` with `{scan}_semantic.ply`
-    /// and `{scan}.house` beside it) the mesh is the semantic PLY, classed by the house: the
-    /// glb's textures are not read, and the PLY has the same faces with the scan's colours
-    /// and the objects' classes (a warning says so).
+    /// and `{scan}.house` beside it) the glb gives colour (its textures) and depth, and the
+    /// semantic PLY, classed by the house, gives [`Scene::semantic`], as in Habitat.
     ///
     /// # Errors
     /// As [`Scene::load`].
@@ -104,24 +109,15 @@ impl Scene {
             // HM3D names its stage `{scene}.basis.glb`; Matterport's is `{scan}.glb`.
             path.with_file_name(format!("{stem}_semantic.ply"))
         });
+        let mut scene = Scene::load_with_up(path, UpAxis::Z)?;
         if let Some(ply) = semantic.filter(|p| p.is_file()) {
-            let house = crate::io::mp3d::house_beside(&ply).filter(|h| h.is_file());
-            if house.is_some() {
-                let mut scene = Scene::load_with_up(&ply, UpAxis::Z)?;
-                scene.warnings.insert(
-                    0,
-                    format!(
-                        "{}: its textures are not read; the mesh is {} (the scan's colours, the \
-                         .house's classes)",
-                        path.display(),
-                        ply.display()
-                    ),
-                );
-                scene.source = path.to_path_buf();
-                return Ok(scene);
+            if crate::io::mp3d::house_beside(&ply).is_some_and(|h| h.is_file()) {
+                let classes = Scene::load_with_up(&ply, UpAxis::Z)?;
+                scene.warnings.extend(classes.warnings);
+                scene.semantic = Some(classes.mesh);
             }
         }
-        Scene::load_with_up(path, UpAxis::Z)
+        Ok(scene)
     }
 
     fn load_house(file: &Path, source: &Path) -> Result<Scene, SceneError> {
