@@ -199,6 +199,12 @@ impl Camera {
     /// let cam = Camera::new(&Pose::from_yaw(Vec3::ZERO, 0.0), &CameraSpec::square(2));
     /// assert_eq!(cam.ray(0, 1).z, -1.0);
     /// ```
+    /// The angle one pixel spans at the image centre (radians, small-angle): a ray cone's
+    /// spread, for texture level of detail.
+    pub fn pixel_spread(&self) -> f32 {
+        2.0 * self.tan_half.0 / self.spec.width as f32
+    }
+
     pub fn ray(&self, col: u32, row: u32) -> Vec3 {
         let (x, y) = self.ndc(col as f32 + 0.5, row as f32 + 0.5);
         self.to_world(Vec3::new(x, y, -1.0))

@@ -267,7 +267,7 @@ impl Renderer {
         let uv = face.uv[0] * wa + face.uv[1] * wb + face.uv[2] * wc;
         let dist = dir.length() * t;
         let cos = (n.dot(dir).abs() / (area2.sqrt() * dir.length())).max(1e-3);
-        let spread = 2.0 * (cam.spec.hfov_deg.to_radians() * 0.5).tan() / cam.spec.width as f32;
+        let spread = cam.pixel_spread();
         let lambda = tex.lod_base[i] + (dist * spread / cos).log2();
         let level = if lambda.is_finite() {
             lambda.max(0.0).round() as usize

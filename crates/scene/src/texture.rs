@@ -29,6 +29,10 @@ impl Wrap {
 
     /// Texel index `i` (any integer) wrapped into `0..n`.
     fn index(self, i: i64, n: usize) -> usize {
+        // Most lookups land inside the texture: no division for them.
+        if (0..n as i64).contains(&i) {
+            return i as usize;
+        }
         let n = n as i64;
         let j = match self {
             Wrap::Repeat => i.rem_euclid(n),
