@@ -111,6 +111,9 @@ fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<'py,
     Ok(d)
 }
 
+/// Habitat's action names, by index.
+pub const ACTION_NAMES: [&str; 4] = ["STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"];
+
 /// The metrics as `info`, `{}` where none were computed.
 fn info_dict<'py>(py: Python<'py>, m: Option<&EpisodeMetrics>) -> PyResult<Bound<'py, PyDict>> {
     m.map_or_else(|| Ok(PyDict::new(py)), |m| metrics_dict(py, m))
@@ -126,7 +129,7 @@ fn action(a: &Bound<'_, PyAny>) -> PyResult<Action> {
         return action(&inner);
     }
     if let Ok(name) = a.extract::<String>() {
-        let names = ["STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"];
+        let names = ACTION_NAMES;
         return names
             .iter()
             .position(|n| n.eq_ignore_ascii_case(&name))

@@ -41,10 +41,7 @@ fn _sasra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(judge::read_dataset_json, m)?)?;
     m.add_function(wrap_pyfunction!(judge::write_dataset_json, m)?)?;
     m.add("INSTRUCTION_LENGTH", obs::INSTRUCTION_LENGTH)?;
-    m.add(
-        "ACTIONS",
-        ["STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"],
-    )?;
+    m.add("ACTIONS", env::ACTION_NAMES)?;
     m.add("METRIC_KEYS", sasra_metrics::EpisodeMetrics::KEYS)?;
     Ok(())
 }

@@ -46,6 +46,23 @@ impl EpisodeRecord {
         }
     }
 
+    /// Takes `action` in `env`, whose agent observed `obs`: records it and replaces `obs` with
+    /// what the step observed. The step's `(done, collided)`.
+    ///
+    /// # Errors
+    /// As [`Env::step`]; nothing is recorded then.
+    pub fn step(
+        &mut self,
+        env: &mut Env,
+        obs: &mut Observations,
+        action: Action,
+    ) -> Result<(bool, bool), EnvError> {
+        let step = env.step(action)?;
+        self.push(env, obs.expert_action, action, &step);
+        *obs = step.observations;
+        Ok((step.done, step.collided))
+    }
+
     /// Records `action`, taken where the expert would have done `expert_action`, and what
     /// `env.step` answered (`step`); a finished step sets [`EpisodeRecord::stopped`].
     pub fn push(&mut self, env: &Env, expert_action: Action, action: Action, step: &StepResult) {
@@ -73,12 +90,10 @@ pub fn rollout(
     let mut rec = EpisodeRecord::begin(env, &obs);
     loop {
         let action = policy.act(&obs);
-        let step = env.step(action)?;
-        rec.push(env, obs.expert_action, action, &step);
-        if step.done {
+        let (done, _) = rec.step(env, &mut obs, action)?;
+        if done {
             return Ok(rec);
         }
-        obs = step.observations;
     }
 }
 

@@ -152,14 +152,11 @@ impl<'a> Slot<'a> {
     /// Takes `action`; the finished episode's results when it ended.
     fn step(&mut self, action: Action, ctx: &WaveContext) -> Result<Option<Finished>, EvalError> {
         let episode_id = self.spec.episode_id;
-        let step = self
-            .env
-            .step(action)
+        let (done, _) = self
+            .record
+            .step(&mut self.env, &mut self.obs, action)
             .map_err(|source| EvalError::Env { episode_id, source })?;
-        self.record
-            .push(&self.env, self.obs.expert_action, action, &step);
-        self.obs = step.observations;
-        if !step.done {
+        if !done {
             return Ok(None);
         }
         self.running = false;

@@ -8,12 +8,12 @@ use rayon::prelude::*;
 use sasra_data::{read_dataset, resolve_scene_existing, Episode};
 use sasra_env::{rollout, Env, EnvConfig, ExpertPolicy, World};
 use sasra_nav::navmesh::NavMesh;
-use sasra_scene::Scene;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::evaluate::build_world;
 use crate::{episode_spec, EvalError};
 
 /// Habitat's `is_navigable` accepts a point this far above or below the surface (m).
@@ -214,9 +214,7 @@ type Loaded = Result<Checked, (bool, String)>;
 /// `Err((true, _))` when its file is not there.
 fn load(scenes_dir: &Path, scene_id: &str, env: &EnvConfig) -> Loaded {
     let path = resolve_scene_existing(scenes_dir, scene_id).map_err(|e| (true, e.to_string()))?;
-    let scene = Scene::load_dataset(&path).map_err(|e| (false, e.to_string()))?;
-    let world =
-        World::build(scene, env).map_err(|e| (false, format!("no navigable space: {e}")))?;
+    let world = build_world(&path, env).map_err(|e| (false, e))?;
     let beside = path.with_extension("navmesh");
     let navmesh = match beside.is_file() {
         true => Some(NavMesh::read(&beside).map_err(|e| (false, e))?),

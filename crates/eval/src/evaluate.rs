@@ -115,25 +115,25 @@ pub(crate) fn open_journal(
 }
 
 pub(crate) fn load_split(opts: &EvalOptions) -> Result<Split, EvalError> {
-    let (_, specs, gt, gt_path) = read_split(opts)?;
+    let (_, specs, gt, gt_path) = read_split(&opts.split_file, opts.gt_file.as_deref())?;
     Ok((specs, gt, gt_path))
 }
 
 /// The split's file, its episodes as the environment runs them and its ground truth (with the
 /// ground truth's path), every episode checked to have a goal and a ground-truth entry.
 pub(crate) fn read_split(
-    opts: &EvalOptions,
+    split_file: &Path,
+    gt_file: Option<&Path>,
 ) -> Result<(Dataset, Vec<EpisodeSpec>, GroundTruthMap, PathBuf), EvalError> {
-    let dataset = read_dataset(&opts.split_file)?;
+    let dataset = read_dataset(split_file)?;
     if dataset.episodes.is_empty() {
         return Err(EvalError::NoEpisodes {
-            path: opts.split_file.clone(),
+            path: split_file.to_path_buf(),
         });
     }
-    let gt_path = opts
-        .gt_file
-        .clone()
-        .unwrap_or_else(|| sasra_data::ground_truth_path(&opts.split_file));
+    let gt_path = gt_file
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| sasra_data::ground_truth_path(split_file));
     if !gt_path.is_file() {
         return Err(EvalError::GroundTruthMissing { path: gt_path });
     }
@@ -191,8 +191,14 @@ pub(crate) fn load_world(
         DataError::Scene { problem, .. } => fail(problem),
         other => fail(other.to_string()),
     })?;
-    let scene = Scene::load_dataset(&path).map_err(|e| fail(e.to_string()))?;
-    World::build(scene, env).map_err(|e| fail(format!("no navigable space: {e}")))
+    build_world(&path, env).map_err(fail)
+}
+
+/// The world of the dataset scene file at `path` (read in habitat-sim's frame for its name),
+/// or why it cannot be used.
+pub(crate) fn build_world(path: &Path, env: &EnvConfig) -> Result<World, String> {
+    let scene = Scene::load_dataset(path).map_err(|e| e.to_string())?;
+    World::build(scene, env).map_err(|e| format!("no navigable space: {e}"))
 }
 
 fn run_episode(

@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::evaluate::{load_world, read_split};
 use crate::output::{predictions, EpisodeLine, PredictionStep};
-use crate::{record_metrics, EvalError, EvalOptions};
+use crate::{record_metrics, EvalError};
 
 /// One episode of an [`OpenSplit`] as a caller sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,19 +67,7 @@ impl OpenSplit {
         env: EnvConfig,
         metrics: MetricsConfig,
     ) -> Result<OpenSplit, EvalError> {
-        let opts = EvalOptions {
-            split_file: split_file.to_path_buf(),
-            gt_file: gt_file.map(Path::to_path_buf),
-            scenes_dir: scenes_dir.to_path_buf(),
-            agent: Arc::new(crate::AgentKind::Oracle),
-            seed: 0,
-            out_dir: PathBuf::new(),
-            env: env.clone(),
-            metrics,
-            render_all: false,
-            shard: None,
-        };
-        let (raw, specs, gt, gt_file) = read_split(&opts)?;
+        let (raw, specs, gt, gt_file) = read_split(split_file, gt_file)?;
         let episodes = specs
             .into_iter()
             .zip(raw.episodes)
@@ -205,17 +193,12 @@ impl Stepper {
     /// [`EvalError::Env`] when the episode is already over.
     pub fn step(&mut self, action: Action) -> Result<StepOutcome, EvalError> {
         let episode_id = self.episode().spec.episode_id;
-        let step = self
-            .env
-            .step(action)
+        let (done, collided) = self
+            .record
+            .step(&mut self.env, &mut self.obs, action)
             .map_err(|source| EvalError::Env { episode_id, source })?;
-        self.record
-            .push(&self.env, self.obs.expert_action, action, &step);
-        self.done = step.done;
-        self.obs = step.observations;
-        Ok(StepOutcome {
-            collided: step.collided,
-        })
+        self.done = done;
+        Ok(StepOutcome { collided })
     }
 
     /// What the agent observes now.

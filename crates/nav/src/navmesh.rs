@@ -50,6 +50,8 @@ pub struct Tile {
     pub verts: Vec<Vec3>,
     pub polys: Vec<Poly>,
     pub walkable_climb: f32,
+    /// Each polygon's box (its corners and detail triangles), for the nearest-polygon query.
+    bounds: Vec<(Vec3, Vec3)>,
 }
 
 /// A navmesh as habitat-sim writes it.
@@ -221,7 +223,7 @@ impl NavMesh {
         let mut best: Option<(f32, PolyPoint)> = None;
         for (t, tile) in self.tiles.iter().enumerate() {
             for (i, poly) in tile.polys.iter().enumerate() {
-                if poly.off_mesh || !tile.box_meets(poly, p - half_extents, p + half_extents) {
+                if poly.off_mesh || !tile.box_meets(i, p - half_extents, p + half_extents) {
                     continue;
                 }
                 let (closest, over) = tile.closest_point(poly, p);
@@ -371,11 +373,14 @@ fn parse_tile(data: &[u8]) -> Result<Tile, String> {
                 .push([corner(tri[0])?, corner(tri[1])?, corner(tri[2])?]);
         }
     }
-    Ok(Tile {
+    let mut tile = Tile {
         verts,
         polys,
         walkable_climb,
-    })
+        bounds: Vec::new(),
+    };
+    tile.bounds = tile.polys.iter().map(|p| tile.poly_bounds(p)).collect();
+    Ok(tile)
 }
 
 /// Detour's `dtTriArea2D`: twice the signed area on the ground plane.
@@ -442,7 +447,12 @@ impl Tile {
             .sum()
     }
 
-    fn box_meets(&self, poly: &Poly, lo: Vec3, hi: Vec3) -> bool {
+    fn box_meets(&self, poly: usize, lo: Vec3, hi: Vec3) -> bool {
+        let (a, b) = self.bounds[poly];
+        a.x <= hi.x && b.x >= lo.x && a.y <= hi.y && b.y >= lo.y && a.z <= hi.z && b.z >= lo.z
+    }
+
+    fn poly_bounds(&self, poly: &Poly) -> (Vec3, Vec3) {
         let mut a = Vec3::splat(f32::INFINITY);
         let mut b = Vec3::splat(f32::NEG_INFINITY);
         for i in 0..poly.verts.len() {
@@ -456,7 +466,7 @@ impl Tile {
                 b = b.max(*v);
             }
         }
-        a.x <= hi.x && b.x >= lo.x && a.y <= hi.y && b.y >= lo.y && a.z <= hi.z && b.z >= lo.z
+        (a, b)
     }
 
     /// The surface height over `(x, z)` from the polygon's detail triangles.

@@ -102,10 +102,8 @@ pub fn run(a: &ShowArgs) -> Result<()> {
         let file = a.out.join(format!("step_{:03}.png", frames.len()));
         write_rgb_png(&file, frame.width, frame.height, &frame.rgb)?;
         frames.push(frame);
-        let step = env.step(action)?;
-        record.push(&env, obs.expert_action, action, &step);
-        obs = step.observations;
-        if step.done || a.max_steps.is_some_and(|m| record.actions.len() >= m) {
+        let (done, _) = record.step(&mut env, &mut obs, action)?;
+        if done || a.max_steps.is_some_and(|m| record.actions.len() >= m) {
             break;
         }
     }
