@@ -122,6 +122,14 @@ pub struct ReproduceArgs {
     /// the same command without --arms resumes the directory and completes it.
     #[arg(long, value_delimiter = ',')]
     pub arms: Vec<String>,
+    /// The finished parts of the same reproduction made elsewhere (another machine, or one
+    /// whose disk was lost): a directory of the same layout, its episodes gzipped or not and
+    /// its checkpoints absent, as `tools/reproduce_collect.sh` writes it. Its finished
+    /// evaluations are taken into --out, and so is each training run all of whose evaluations
+    /// (and, for teacher forcing, its DAgger run) are taken, so that only the rest is
+    /// trained and evaluated here. Repeatable; the first that has a part gives it.
+    #[arg(long)]
+    pub take: Vec<PathBuf>,
 }
 
 /// Which axis of a mesh file points up.

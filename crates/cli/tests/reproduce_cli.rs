@@ -204,6 +204,80 @@ fn the_smoke_scale_runs_end_to_end_resumes_after_a_kill_and_repeats_its_bytes() 
         assert!(read(&out, f) == *before, "{f} changed on a re-run");
     }
 
+    // Moved to a new machine without its checkpoints: the collection (tools/) less one
+    // evaluation of SASRA's DAgger run. The new directory takes every other part, trains only
+    // SASRA again (its DAgger run is needed, and it starts from teacher forcing's checkpoint)
+    // and ends with the same bytes.
+    let collection = dir.join("collected");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/reproduce_collect.sh");
+    let status = Command::new("bash")
+        .arg(&script)
+        .arg(&out)
+        .arg(&collection)
+        .status()
+        .unwrap();
+    assert!(status.success(), "{}", script.display());
+    assert!(!collection
+        .join("runs/sasra/seed_0/tf/best/checkpoint.safetensors")
+        .exists());
+    std::fs::remove_dir_all(collection.join("eval/sasra/dagger/seed_0/val_unseen")).unwrap();
+    let moved = dir.join("moved");
+    let moved_s = moved.to_string_lossy().to_string();
+    let take = |out: &str, from: &Path| {
+        let from = from.to_string_lossy().to_string();
+        sasra(&[
+            "reproduce",
+            "--scale",
+            "smoke",
+            "--out",
+            out,
+            "--take",
+            &from,
+        ])
+    };
+    let stdout = take(&moved_s, &collection);
+    assert!(
+        stdout.contains("took 32 evaluations and 11 training runs"),
+        "{stdout}"
+    );
+    for run in ["sasra/seed_0/tf", "sasra/seed_0/dagger"] {
+        let best = moved
+            .join("runs")
+            .join(run)
+            .join("best/checkpoint.safetensors");
+        assert!(best.is_file(), "{run} was not trained again");
+    }
+    for run in ["seq2seq/seed_0/tf", "sasra-no-had/seed_0/tf"] {
+        let run = moved.join("runs").join(run);
+        assert!(run.join("results.json").is_file(), "{}", run.display());
+        assert!(
+            !run.join("best").exists(),
+            "{} was trained again",
+            run.display()
+        );
+    }
+    for (f, before) in OUTPUTS.iter().zip(&first) {
+        assert!(read(&moved, f) == *before, "{f} differs when taken");
+    }
+    // A collection of another scale, or with other episodes, is refused, naming what differs.
+    let mut identity: serde_json::Value =
+        serde_json::from_slice(&read(&collection, "reproduce.json")).unwrap();
+    identity["scale"] = serde_json::json!("small");
+    std::fs::write(collection.join("reproduce.json"), identity.to_string()).unwrap();
+    let err = sasra_fails(&[
+        "reproduce",
+        "--scale",
+        "smoke",
+        "--out",
+        &dir.join("z").to_string_lossy(),
+        "--take",
+        &collection.to_string_lossy(),
+    ]);
+    assert!(
+        err.contains("reproduce.json is \"small\" (field `scale`)"),
+        "{err}"
+    );
+
     // Another scale in the same directory is refused, naming the field.
     let err = sasra_fails(&["reproduce", "--scale", "small", "--out", &out_s]);
     assert!(

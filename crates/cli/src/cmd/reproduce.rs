@@ -26,6 +26,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+mod take;
+
 /// The file that says which scale a directory holds.
 const IDENTITY_FILE: &str = "reproduce.json";
 /// Keeps the evaluation subsets' draws apart from every other seeded draw.
@@ -55,11 +57,26 @@ pub fn run(a: &ReproduceArgs) -> Result<()> {
     let started = Instant::now();
     x.bench()?;
     x.splits()?;
-    x.pretrain()?;
     let units = x.units();
+    for from in &a.take {
+        let taken = x.take(&units, from)?;
+        say!(
+            "reproduce: took {} evaluations and {} training runs from {}",
+            taken.evaluations,
+            taken.runs,
+            from.display()
+        );
+    }
+    if units.iter().any(|u| x.to_train(u)) {
+        x.pretrain()?;
+    }
     let mut tracker = Tracker::new(&units);
     for (i, unit) in units.iter().enumerate() {
         tracker.begin(i, unit);
+        if x.was_taken(unit) {
+            eprintln!("reproduce: taken from a collection (--take), not computed here");
+            continue;
+        }
         let t = Instant::now();
         x.unit(unit)
             .with_context(|| format!("reproduce: {}", unit.describe()))?;
@@ -257,15 +274,57 @@ impl Experiment {
             .join("checkpoint.safetensors")
     }
 
+    /// What `reproduce.json` says of this reproduction.
+    fn identity(&self) -> serde_json::Value {
+        serde_json::json!({
+            "scale": self.cfg.scale,
+            "encoders": self.encoders_name(),
+        })
+    }
+
+    /// Whether `unit` was taken from a collection (`--take`): an evaluation whole here but
+    /// not run here, or a finished training run without its checkpoint.
+    fn was_taken(&self, unit: &Unit) -> bool {
+        match *unit {
+            Unit::Eval { agent, seed, split } => {
+                take::taken_evaluation(&self.eval_dir(agent, seed, split))
+            }
+            Unit::Train { arm, phase, seed } => {
+                take::finished(&self.run_dir(arm, phase, seed))
+                    && !self.best(arm, phase, seed).is_file()
+            }
+        }
+    }
+
+    /// Whether `unit` is a training run that has work left.
+    fn to_train(&self, unit: &Unit) -> bool {
+        match *unit {
+            Unit::Train { arm, phase, seed } => !take::finished(&self.run_dir(arm, phase, seed)),
+            Unit::Eval { .. } => false,
+        }
+    }
+
+    /// The best checkpoint of a run, or an error saying why it is absent when the run was
+    /// taken from a collection without it.
+    fn checkpoint(&self, arm: &Arm, phase: Phase, seed: u64) -> Result<PathBuf> {
+        let best = self.best(arm, phase, seed);
+        let run = self.run_dir(arm, phase, seed);
+        if !best.is_file() && take::finished(&run) {
+            bail!(
+                "{} is not here: the run was taken from a collection (--take) without its checkpoints; remove {} to train it here",
+                best.display(),
+                run.display()
+            );
+        }
+        Ok(best)
+    }
+
     /// Refuses a directory made at another scale; records this one's on first use.
     fn check_identity(&self) -> Result<()> {
         std::fs::create_dir_all(&self.out)
             .with_context(|| format!("cannot create {}", self.out.display()))?;
         let path = self.out.join(IDENTITY_FILE);
-        let want = serde_json::json!({
-            "scale": self.cfg.scale,
-            "encoders": self.encoders_name(),
-        });
+        let want = self.identity();
         if path.is_file() {
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("cannot read {}", path.display()))?;
@@ -429,7 +488,10 @@ impl Experiment {
             protocol: self.cfg.protocol_for(phase.regime()),
             seed,
             word_embeddings: None,
-            start_checkpoint: (phase == Phase::Dagger).then(|| self.best(arm, Phase::Tf, seed)),
+            start_checkpoint: match phase {
+                Phase::Dagger => Some(self.checkpoint(arm, Phase::Tf, seed)?),
+                Phase::Tf => None,
+            },
             backbones: (self.pretrained && phase == Phase::Tf)
                 .then(|| self.pretrain_dir().join(sasra_pretrain::BACKBONES_FILE)),
             shards: None,
@@ -506,7 +568,7 @@ impl Experiment {
             }
             Agent::Learned { arm, phase } => {
                 let arm = plan::arm(arm).context("an arm of the plan")?;
-                let checkpoint = self.best(arm, phase, seed);
+                let checkpoint = self.checkpoint(arm, phase, seed)?;
                 let mut learned = LearnedAgent::load(&checkpoint, &EnvConfig::default())
                     .with_context(|| format!("cannot load {}", checkpoint.display()))?;
                 if split == VAL_UNSEEN_STEP0 {
@@ -711,8 +773,16 @@ impl Experiment {
             if out.join("episode.json").is_file() && out.join("overview.png").is_file() {
                 continue;
             }
+            let checkpoint = self.best(arm, Phase::Dagger, seed);
+            if !checkpoint.is_file() {
+                eprintln!(
+                    "reproduce: figure 4's {what} (episode {id}) is not drawn: {} was taken from a collection without its checkpoint",
+                    self.run_dir(arm, Phase::Dagger, seed).display()
+                );
+                continue;
+            }
             super::show::run(&ShowArgs {
-                checkpoint: self.best(arm, Phase::Dagger, seed),
+                checkpoint,
                 split: self.split_file(VAL_UNSEEN),
                 scenes: self.scenes(),
                 episode: id,
