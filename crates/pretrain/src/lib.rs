@@ -21,13 +21,13 @@ pub mod frames;
 
 use frames::Frame;
 use sasra_env::{EnvConfig, World};
-use sasra_experiments::{bootstrap_statistic, Interval};
 use sasra_model::pretrain::{
     Predictions, PretrainNet, PretrainTrainer, LAYOUT_CELLS, PATCH_CELLS, PATCH_CLASSES, RAYS,
     ROOM_TYPES,
 };
 use sasra_model::{backend, ModelConfig, ModelError};
 use sasra_scene::Rng;
+use sasra_stats::{bootstrap_statistic, Interval};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

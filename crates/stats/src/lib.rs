@@ -222,7 +222,7 @@ pub const FAMILY_ALPHA: f64 = 0.05;
 /// ```
 /// // m = 3: 0.01 * 3 = 0.03, 0.02 * 2 = 0.04, 0.04 * 1 = 0.04; all survive at 0.05, where
 /// // Bonferroni (0.03, 0.06, 0.12) would keep only the first.
-/// let adjusted = sasra_experiments::stats::holm(&[0.04, 0.01, 0.02]);
+/// let adjusted = sasra_stats::holm(&[0.04, 0.01, 0.02]);
 /// assert_eq!(adjusted, vec![0.04, 0.03, 0.04]);
 /// ```
 pub fn holm(p: &[f64]) -> Vec<f64> {

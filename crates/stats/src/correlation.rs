@@ -8,7 +8,7 @@ const MIN_PAIRS: usize = 3;
 /// side does not vary.
 ///
 /// ```
-/// use sasra_experiments::stats::pearson;
+/// use sasra_stats::pearson;
 /// // dx = [-2, -1, 0, 1, 2], dy = [-1, -2, 1, 0, 2]: 8 / sqrt(10 * 10).
 /// let r = pearson(&[1.0, 2.0, 3.0, 4.0, 5.0], &[2.0, 1.0, 4.0, 3.0, 5.0]).unwrap();
 /// assert!((r - 0.8).abs() < 1e-12);
@@ -39,7 +39,7 @@ pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
 /// `scipy.stats.spearmanr` does); `None` where [`pearson`] is.
 ///
 /// ```
-/// use sasra_experiments::stats::spearman;
+/// use sasra_stats::spearman;
 /// // ranks [1, 2.5, 2.5, 4] and [1, 3, 2, 4]: 4.5 / sqrt(4.5 * 5) = 3 / sqrt(10).
 /// let rho = spearman(&[1.0, 2.0, 2.0, 3.0], &[1.0, 3.0, 2.0, 4.0]).unwrap();
 /// assert!((rho - 3.0 / 10f64.sqrt()).abs() < 1e-12);
