@@ -7,7 +7,7 @@ gzipped copies, `.jsonl.gz`).
     python3 tools/intervals.py --paired runs/a/episodes.jsonl runs/b/episodes.jsonl
         # a - b in SR and SPL on the episodes both hold, 95% paired bootstrap interval
 
-Dev tooling for the README's tables; prints one Markdown row per file.
+Dev tooling for the tables of docs/results.md; prints one Markdown row per file.
 """
 import gzip
 import json

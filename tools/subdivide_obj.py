@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Split every triangle of an OBJ written by `sasra scene export` into 4**k smaller ones.
 
-Dev tooling for the large-mesh render benchmark (README, "Measured"): the geometry and the
+Dev tooling for the large-mesh render benchmark (docs/results.md): the geometry and the
 per-face labels stay the same, only the triangle count grows.
 
     python3 tools/subdivide_obj.py house.obj big.obj 4    # 6,750 -> 1,728,000 triangles

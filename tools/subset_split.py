@@ -5,7 +5,7 @@
 
 Reads <split>/<name>.json.gz and <name>_gt.json.gz, keeps N episodes drawn with Python's
 random.Random(SEED).sample (file order kept), writes the same two files under <out>.
-Dev tooling for the README's measurements; the product never needs Python.
+Dev tooling for the measurements of docs/results.md; the product never needs Python.
 """
 import gzip
 import json

@@ -12,7 +12,7 @@
 Both runs include loading the scenes.
 
 Steps per second count environment steps (each episode's ``steps_taken``). Prints one JSON
-object; the README's figures come from it.
+object; the figures of docs/results.md come from it.
 """
 
 import argparse
