@@ -135,7 +135,7 @@ impl Scale {
                     batch_size: 16,
                     lr: 1e-3,
                 },
-                wall_time: "a few minutes (measured: see the README)",
+                wall_time: "a few minutes (measured: see docs/results.md)",
             },
             Scale::Small => ScaleConfig {
                 scale: self,
@@ -166,7 +166,7 @@ impl Scale {
                 multi_seed_arms: None,
                 eval_batch: 16,
                 pretrain: PretrainScale::frames_8000(),
-                wall_time: "about 2 hours at one seed (measured: see the README)",
+                wall_time: "about 2 hours at one seed (measured: see docs/results.md)",
             },
             Scale::Medium => ScaleConfig {
                 scale: self,
@@ -202,7 +202,7 @@ impl Scale {
                 pretrain: PretrainScale::frames_8000(),
                 wall_time: "projected, not yet measured whole: about 14 hours on 2 cores (SASRA's \
                             teacher-forcing epoch over 1,500 episodes measured at 1,000 to \
-                            1,100 s on 2026-12-21; see the README)",
+                            1,100 s on 2026-12-21; see docs/results.md)",
             },
             Scale::Paper => ScaleConfig {
                 scale: self,

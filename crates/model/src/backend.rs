@@ -34,7 +34,7 @@ pub fn cuda_train(index: usize) -> Device {
 /// tensor. By default glibc maps every block above 128 KB (raised dynamically up to 32 MB)
 /// straight from the kernel and unmaps it when freed; a training step allocates thousands of
 /// such blocks (attention scores alone are 20 MB per chunk), and the page faults took a fifth
-/// of the CPU time. Measured on `sasra bench train --preset quick`: see the README.
+/// of the CPU time. Measured on `sasra bench train --preset quick`: see docs/results.md.
 ///
 /// Blocks up to 32 MB (glibc's largest threshold) come from the heap, the heap is not trimmed
 /// below 1 GiB of free space, and it grows 64 MiB at a time. Peak memory is unchanged (the
