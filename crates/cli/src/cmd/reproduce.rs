@@ -30,6 +30,10 @@ mod take;
 
 /// The file that says which scale a directory holds.
 const IDENTITY_FILE: &str = "reproduce.json";
+/// The fields of [`IDENTITY_FILE`] that must agree.
+const IDENTITY_FIELDS: &[&str] = &["scale", "encoders"];
+/// The fields of `bench/benchmark.json` that must agree.
+const BENCH_FIELDS: &[&str] = &["seed", "config"];
 /// Keeps the evaluation subsets' draws apart from every other seeded draw.
 const SUBSET_LABEL: u64 = 0x7e5a_0000;
 
@@ -282,6 +286,15 @@ impl Experiment {
         })
     }
 
+    /// The fields of `bench/benchmark.json` that say which benchmark it is, as this scale's
+    /// would have them.
+    fn bench_identity(&self) -> Result<serde_json::Value> {
+        Ok(serde_json::json!({
+            "seed": self.cfg.bench_seed,
+            "config": serde_json::to_value(self.cfg.bench_preset.config())?,
+        }))
+    }
+
     /// Whether `unit` was taken from a collection (`--take`): an evaluation whole here but
     /// not run here, or a finished training run without its checkpoint.
     fn was_taken(&self, unit: &Unit) -> bool {
@@ -289,11 +302,14 @@ impl Experiment {
             Unit::Eval { agent, seed, split } => {
                 take::taken_evaluation(&self.eval_dir(agent, seed, split))
             }
-            Unit::Train { arm, phase, seed } => {
-                take::finished(&self.run_dir(arm, phase, seed))
-                    && !self.best(arm, phase, seed).is_file()
-            }
+            Unit::Train { arm, phase, seed } => self.taken_run(arm, phase, seed),
         }
+    }
+
+    /// Whether a training run is here finished but without its best checkpoint: taken from a
+    /// collection.
+    fn taken_run(&self, arm: &Arm, phase: Phase, seed: u64) -> bool {
+        take::finished(&self.run_dir(arm, phase, seed)) && !self.best(arm, phase, seed).is_file()
     }
 
     /// Whether `unit` is a training run that has work left.
@@ -308,12 +324,11 @@ impl Experiment {
     /// taken from a collection without it.
     fn checkpoint(&self, arm: &Arm, phase: Phase, seed: u64) -> Result<PathBuf> {
         let best = self.best(arm, phase, seed);
-        let run = self.run_dir(arm, phase, seed);
-        if !best.is_file() && take::finished(&run) {
+        if self.taken_run(arm, phase, seed) {
             bail!(
                 "{} is not here: the run was taken from a collection (--take) without its checkpoints; remove {} to train it here",
                 best.display(),
-                run.display()
+                self.run_dir(arm, phase, seed).display()
             );
         }
         Ok(best)
@@ -326,23 +341,18 @@ impl Experiment {
         let path = self.out.join(IDENTITY_FILE);
         let want = self.identity();
         if path.is_file() {
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            let mut have: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{}: not JSON", path.display()))?;
+            let mut have = read_json(&path)?;
             // Made before --encoders existed: those reproductions used the random encoders.
             if have.get("encoders").is_none() {
                 have["encoders"] = serde_json::json!("random");
             }
-            for field in ["scale", "encoders"] {
-                if have[field] != want[field] {
-                    bail!(
-                        "{} holds a reproduction with {} (field `{field}`); this one is {}: use another --out",
-                        self.out.display(),
-                        have[field],
-                        want[field]
-                    );
-                }
+            if let Some(field) = first_difference(&have, &want, IDENTITY_FIELDS) {
+                bail!(
+                    "{} holds a reproduction with {} (field `{field}`); this one is {}: use another --out",
+                    self.out.display(),
+                    have[field],
+                    want[field]
+                );
             }
             return Ok(());
         }
@@ -355,25 +365,18 @@ impl Experiment {
         let summary = dir.join("benchmark.json");
         let preset = self.cfg.bench_preset.config();
         if summary.is_file() {
-            let text = std::fs::read_to_string(&summary)
-                .with_context(|| format!("cannot read {}", summary.display()))?;
-            let have: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{}: not JSON", summary.display()))?;
-            let want_cfg = serde_json::to_value(&preset)?;
-            for (field, want) in [
-                ("seed", serde_json::json!(self.cfg.bench_seed)),
-                ("config", want_cfg),
-            ] {
-                if have[field] != want {
-                    bail!(
-                        "{}: field `{field}` is {}, but the {} scale's benchmark has {want}; \
-                         remove {} or use another --out",
-                        summary.display(),
-                        have[field],
-                        self.cfg.scale.name(),
-                        dir.display()
-                    );
-                }
+            let have = read_json(&summary)?;
+            let want = self.bench_identity()?;
+            if let Some(field) = first_difference(&have, &want, BENCH_FIELDS) {
+                bail!(
+                    "{}: field `{field}` is {}, but the {} scale's benchmark has {}; \
+                     remove {} or use another --out",
+                    summary.display(),
+                    have[field],
+                    self.cfg.scale.name(),
+                    want[field],
+                    dir.display()
+                );
             }
             return Ok(());
         }
@@ -848,6 +851,21 @@ fn running_mean(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
             )
         })
         .collect()
+}
+
+fn read_json(path: &Path) -> Result<serde_json::Value> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))
+}
+
+/// The first of `fields` in which `have` and `want` differ.
+fn first_difference<'a>(
+    have: &serde_json::Value,
+    want: &serde_json::Value,
+    fields: &[&'a str],
+) -> Option<&'a str> {
+    fields.iter().copied().find(|&f| have[f] != want[f])
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {

@@ -10,13 +10,15 @@
 //! teacher forcing's best checkpoint). A part that is not taken is computed here as if the
 //! collection did not exist; same seed, same bytes.
 
-use super::{Experiment, Unit, IDENTITY_FILE};
+use super::{
+    first_difference, read_json, Experiment, Unit, BENCH_FIELDS, IDENTITY_FIELDS, IDENTITY_FILE,
+};
 use anyhow::{bail, Context, Result};
 use flate2::read::MultiGzDecoder;
 use sasra_eval::{EpisodeLine, EPISODES_FILE, STATS_FILE};
 use sasra_experiments::plan::{Agent, Phase};
 use sasra_protocol::{LOG_FILE, RESULTS_FILE, RUN_FILE, STATE_FILE};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -32,11 +34,19 @@ impl Experiment {
     pub(super) fn take(&self, units: &[Unit], from: &Path) -> Result<Taken> {
         self.check_collection(from)?;
         let mut taken = Taken::default();
+        // Each evaluation split's episode ids, read once.
+        let mut split_ids: BTreeMap<&str, BTreeSet<u64>> = BTreeMap::new();
         for unit in units {
             if let Unit::Eval { agent, seed, split } = *unit {
                 let here = self.eval_dir(agent, seed, split);
+                if evaluated(&here) {
+                    continue;
+                }
+                if !split_ids.contains_key(split) {
+                    split_ids.insert(split, self.split_ids(split)?);
+                }
                 let there = relocate(&here, &self.out, from)?;
-                if !evaluated(&here) && self.take_eval(split, &there, &here)? {
+                if self.take_eval(split, &split_ids[split], &there, &here)? {
                     taken.evaluations += 1;
                 }
             }
@@ -86,37 +96,49 @@ impl Experiment {
             )
         })?;
         let want = self.identity();
-        for field in ["scale", "encoders"] {
-            if have[field] != want[field] {
+        if let Some(field) = first_difference(&have, &want, IDENTITY_FIELDS) {
+            bail!(
+                "--take: {} is {} (field `{field}`), but this reproduction's is {}",
+                identity.display(),
+                have[field],
+                want[field]
+            );
+        }
+        let theirs = from.join("bench").join("benchmark.json");
+        if theirs.is_file() {
+            let have = read_json(&theirs)?;
+            let want = self.bench_identity()?;
+            if let Some(field) = first_difference(&have, &want, BENCH_FIELDS) {
                 bail!(
-                    "--take: {} is {} (field `{field}`), but this reproduction's is {}",
-                    identity.display(),
+                    "--take: {}: field `{field}` is {}, but this reproduction's benchmark has {}",
+                    theirs.display(),
                     have[field],
                     want[field]
                 );
             }
         }
-        let theirs = from.join("bench").join("benchmark.json");
-        if theirs.is_file() {
-            let ours = read_json(&self.bench_dir().join("benchmark.json"))?;
-            let theirs_v = read_json(&theirs)?;
-            for field in ["seed", "config"] {
-                if theirs_v[field] != ours[field] {
-                    bail!(
-                        "--take: {}: field `{field}` is {}, but this reproduction's benchmark has {}",
-                        theirs.display(),
-                        theirs_v[field],
-                        ours[field]
-                    );
-                }
-            }
-        }
         Ok(())
+    }
+
+    /// The episode ids of an evaluation split of this reproduction.
+    fn split_ids(&self, split: &str) -> Result<BTreeSet<u64>> {
+        let file = self.split_file(split);
+        Ok(sasra_data::read_dataset(&file)?
+            .episodes
+            .iter()
+            .map(|e| e.episode_id)
+            .collect())
     }
 
     /// Copies one finished evaluation, after checking that its episodes are this
     /// reproduction's; `false` when the collection does not have it.
-    fn take_eval(&self, split: &str, there: &Path, here: &Path) -> Result<bool> {
+    fn take_eval(
+        &self,
+        split: &str,
+        want: &BTreeSet<u64>,
+        there: &Path,
+        here: &Path,
+    ) -> Result<bool> {
         let stats = there.join(STATS_FILE);
         let Some(episodes) = read_maybe_gzipped(&there.join(EPISODES_FILE))? else {
             return Ok(false);
@@ -136,19 +158,13 @@ impl Experiment {
             })?;
             ids.insert(e.episode_id);
         }
-        let split_file = self.split_file(split);
-        let want: BTreeSet<u64> = sasra_data::read_dataset(&split_file)?
-            .episodes
-            .iter()
-            .map(|e| e.episode_id)
-            .collect();
-        if ids != want {
+        if ids != *want {
             bail!(
                 "--take: {} holds {} episodes, not the {} of {} that this reproduction evaluates",
                 file.display(),
                 ids.len(),
                 want.len(),
-                split_file.display()
+                self.split_file(split).display()
             );
         }
         let stats_text = std::fs::read(&stats)
@@ -205,11 +221,6 @@ fn relocate(path: &Path, root: &Path, other: &Path) -> Result<PathBuf> {
         .strip_prefix(root)
         .with_context(|| format!("{} is not under {}", path.display(), root.display()))?;
     Ok(other.join(rel))
-}
-
-fn read_json(path: &Path) -> Result<serde_json::Value> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_slice(&bytes).with_context(|| format!("{}: not JSON", path.display()))
 }
 
 /// The text of `path`, or of `path.gz` decompressed; `None` when neither exists.
